@@ -1,0 +1,31 @@
+"""Session-wide fixtures: synthetic recordings are generated once per test session."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="session")
+def sim() -> Callable[..., Any]:
+    """Factory ``sim(scenario, duration=S, seed=0, noise=True, **options) -> Recording``.
+
+    Each distinct argument set is simulated once per session and shared by every test.
+    Tests must not mutate the returned Recording (its streams are frozen dataclasses).
+    """
+    cache: dict[tuple[Any, ...], Any] = {}
+
+    def make(scenario: str, *, duration: float, seed: int = 0, noise: bool = True, **kw: Any) -> Any:
+        key = (scenario, float(duration), seed, noise, tuple(sorted(kw.items())))
+        if key not in cache:
+            from muse_graph.simulate import simulate
+
+            cache[key] = simulate(scenario, duration=duration, seed=seed, noise=noise, **kw)
+        return cache[key]
+
+    return make
