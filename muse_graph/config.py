@@ -6,6 +6,7 @@ description, which ``configs/README.md`` and ``muse-graph run --help-config`` sh
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any, Literal
 
@@ -13,6 +14,29 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from muse_graph.errors import ConfigError
+
+
+class _Yaml12FloatLoader(yaml.SafeLoader):
+    """SafeLoader that reads ``1e-3`` as a float (YAML 1.2); PyYAML's 1.1 rules read a string."""
+
+
+_Yaml12FloatLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(
+        r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+        |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+        |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+        |[-+]?\.(?:inf|Inf|INF)
+        |\.(?:nan|NaN|NAN))$""",
+        re.X,
+    ),
+    list("-+0123456789."),
+)
+
+
+def yaml_load(text: str) -> Any:
+    """Parse YAML text, reading exponent floats such as ``1e-3`` as numbers."""
+    return yaml.load(text, Loader=_Yaml12FloatLoader)
 
 
 class StrictModel(BaseModel):
@@ -85,13 +109,11 @@ def _format_validation_error(err: ValidationError, model: type[BaseModel]) -> st
     e = err.errors()[0]
     loc = ".".join(str(p) for p in e["loc"])
     if e["type"] == "extra_forbidden":
-        parent: Any = model
+        parent: type[BaseModel] | None = model
         for part in e["loc"][:-1]:
-            fld = parent.model_fields.get(str(part)) if isinstance(parent, type) else None
-            ann = getattr(fld, "annotation", None) if fld is not None else None
+            fld = parent.model_fields.get(str(part)) if parent is not None else None
+            ann = fld.annotation if fld is not None else None
             parent = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
-            if parent is None:
-                break
         allowed = ", ".join(parent.model_fields) if parent is not None else "?"
         return f"unknown config key '{loc}' (allowed here: {allowed})"
     return f"bad config value at '{loc}': {e['msg']}"
@@ -106,7 +128,7 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     if not parts:
         raise ConfigError(f"--set has an empty key in {item!r}")
     try:
-        value = yaml.safe_load(raw) if raw.strip() else None
+        value = yaml_load(raw) if raw.strip() else None
     except yaml.YAMLError as exc:
         raise ConfigError(f"--set {key}: value {raw!r} is not valid YAML ({exc})") from None
     return parts, value
@@ -144,7 +166,7 @@ def load_config(path: Path | None, overrides: list[str] | None = None) -> Config
     data: dict[str, Any] = {}
     if path is not None:
         try:
-            loaded = yaml.safe_load(Path(path).read_text())
+            loaded = yaml_load(Path(path).read_text())
         except FileNotFoundError:
             raise ConfigError(f"config file not found: {path}") from None
         except yaml.YAMLError as exc:

@@ -106,7 +106,7 @@ def rotvec_to_rot(phi: ArrayLike) -> F64:
 
 
 def rot_to_rotvec(R: ArrayLike) -> F64:
-    """Rotation vectors (..., 3) in rad of matrices (..., 3, 3), via the quaternion (robust near pi)."""
+    """Rotation vectors (..., 3), rad, of matrices (..., 3, 3), via the quaternion."""
     q = rot_to_quat(R)
     return quat_to_rotvec(q)
 

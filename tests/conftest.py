@@ -20,7 +20,9 @@ def sim() -> Callable[..., Any]:
     """
     cache: dict[tuple[Any, ...], Any] = {}
 
-    def make(scenario: str, *, duration: float, seed: int = 0, noise: bool = True, **kw: Any) -> Any:
+    def make(
+        scenario: str, *, duration: float, seed: int = 0, noise: bool = True, **kw: Any
+    ) -> Any:
         key = (scenario, float(duration), seed, noise, tuple(sorted(kw.items())))
         if key not in cache:
             from muse_graph.simulate import simulate
