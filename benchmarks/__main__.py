@@ -1,4 +1,4 @@
-"""Run every ``benchmarks/bench_*.py`` module's ``main()`` in turn (``python -m benchmarks [NAME ...]``).
+"""Run every ``benchmarks/bench_*.py`` module's ``main()``: ``python -m benchmarks [NAME ...]``.
 
 Each benchmark prints its own table of ratios measured in one run; the figures go into
 BENCHMARKS.md together with the command that produced them.
