@@ -8,10 +8,10 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from muse_graph.errors import ConfigError
 
@@ -69,6 +69,19 @@ class TopicMap(StrictModel):
         return set(self.model_fields_set)
 
 
+class SimulateConfig(StrictModel):
+    """A synthetic recording made on the fly by ``muse_graph.simulate``."""
+
+    scenario: Literal["static", "flat_trot", "stairs_crawl", "rocks_slippery_trot", "long_trot"] = (
+        Field("flat_trot", description="simulated scenario")
+    )
+    seed: int = Field(0, description="random seed of the sensor noise and terrain")
+    duration: float | None = Field(
+        None, gt=0, description="length of the recording, s; default: the scenario's own length"
+    )
+    noise: bool = Field(True, description="false makes every sensor ideal (no noise, bias, drift)")
+
+
 class DatasetConfig(StrictModel):
     """Where the recording comes from."""
 
@@ -79,6 +92,9 @@ class DatasetConfig(StrictModel):
         "auto", description="reader to use; auto guesses it from the path"
     )
     topics: TopicMap = Field(default_factory=TopicMap, description="topic map for ROS bags")
+    simulate: SimulateConfig | None = Field(
+        None, description="simulate the recording instead of reading path (used when path is unset)"
+    )
 
 
 class RobotConfig(StrictModel):
@@ -98,11 +114,68 @@ class RobotConfig(StrictModel):
     )
 
 
+ESTIMATORS = ("camera", "filter", "isam2", "isam2_online", "batch", "fixed_lag")
+
+
+def _known_estimators(names: list[str], what: str) -> list[str]:
+    unknown = [n for n in names if n not in ESTIMATORS]
+    if unknown:
+        raise ValueError(f"unknown {what} {unknown} (known: {', '.join(ESTIMATORS)})")
+    if len(set(names)) != len(names):
+        raise ValueError(f"{what} listed twice in {names}")
+    return names
+
+
+class EvaluationConfig(StrictModel):
+    """How estimates are scored against the ground truth (DESIGN §5.7, metrics.json)."""
+
+    alignment: Literal["se3", "sim3", "posyaw", "origin", "none"] = Field(
+        "se3", description="alignment of ate_trans_rmse_m / ate_rot_rmse_deg (se3 = evo_ape -a)"
+    )
+    max_diff: float = Field(
+        0.01, gt=0, description="association: nearest stamp within this many seconds"
+    )
+    rpe_delta_m: float = Field(1.0, gt=0, description="RPE pair spacing in metres travelled")
+    rpe_delta_s: float = Field(1.0, gt=0, description="RPE pair spacing in seconds (rpe1s_*)")
+    estimators: list[str] | None = Field(
+        None, description="estimators to score; default: every estimator that ran"
+    )
+
+    @field_validator("estimators")
+    @classmethod
+    def _check_estimators(cls, v: list[str] | None) -> list[str] | None:
+        return None if v is None else _known_estimators(v, "evaluation estimator")
+
+
+class OutputsConfig(StrictModel):
+    """What a run writes besides trajectories and metrics."""
+
+    figures: bool = Field(True, description="write figures/ (false: trajectories and metrics only)")
+    formats: list[Literal["png", "pdf"]] = Field(
+        ["png", "pdf"], min_length=1, description="file formats of every figure"
+    )
+    dpi: int = Field(200, gt=0, description="resolution of PNG figures, dots per inch")
+    progress: bool = Field(True, description="show progress bars on long loops")
+
+
 class Config(StrictModel):
     """A whole experiment config."""
 
     dataset: DatasetConfig = Field(default_factory=DatasetConfig, description="input data")
     robot: RobotConfig = Field(default_factory=RobotConfig, description="robot model")
+    estimators: list[str] = Field(
+        ["camera", "filter", "isam2"],
+        description=f"estimators to run, any of: {', '.join(ESTIMATORS)}",
+    )
+    evaluation: EvaluationConfig = Field(
+        default_factory=EvaluationConfig, description="metrics settings"
+    )
+    outputs: OutputsConfig = Field(default_factory=OutputsConfig, description="results folder")
+
+    @field_validator("estimators")
+    @classmethod
+    def _check_run_estimators(cls, v: list[str]) -> list[str]:
+        return _known_estimators(v, "estimator")
 
 
 def _format_validation_error(err: ValidationError, model: type[BaseModel]) -> str:
@@ -113,7 +186,10 @@ def _format_validation_error(err: ValidationError, model: type[BaseModel]) -> st
         for part in e["loc"][:-1]:
             fld = parent.model_fields.get(str(part)) if parent is not None else None
             ann = fld.annotation if fld is not None else None
-            parent = ann if isinstance(ann, type) and issubclass(ann, BaseModel) else None
+            # An optional section (``X | None``) names its model among the union's members.
+            members = (ann, *get_args(ann))
+            models = [a for a in members if isinstance(a, type) and issubclass(a, BaseModel)]
+            parent = models[0] if models else None
         allowed = ", ".join(parent.model_fields) if parent is not None else "?"
         return f"unknown config key '{loc}' (allowed here: {allowed})"
     return f"bad config value at '{loc}': {e['msg']}"
