@@ -1,0 +1,28 @@
+"""Custom GTSAM factors of muse-graph: plain error functions plus factor builders.
+
+- :mod:`factors.leg_velocity`: base-frame leg-odometry velocity on (Pose3, world velocity).
+- :mod:`factors.camera`: camera relative-pose (between) and absolute-pose factors through ``T_b_c``.
+- :mod:`factors.noise`: slip-aware Gaussian noise models and optional robust kernels.
+"""
+
+from factors.camera import (
+    adjoint,
+    camera_absolute_factor,
+    camera_between_factor,
+    camera_to_base_covariance,
+)
+from factors.leg_velocity import leg_velocity_error, leg_velocity_factor
+from factors.noise import KERNELS, gaussian_noise, leg_velocity_noise, with_kernel
+
+__all__ = [
+    "KERNELS",
+    "adjoint",
+    "camera_absolute_factor",
+    "camera_between_factor",
+    "camera_to_base_covariance",
+    "gaussian_noise",
+    "leg_velocity_error",
+    "leg_velocity_factor",
+    "leg_velocity_noise",
+    "with_kernel",
+]

@@ -1,0 +1,55 @@
+"""Leg-odometry body-velocity factor on (Pose3 X, world velocity V).
+
+Error (3,), m/s, base frame:  e = R_wbᵀ v_w − v̄_b
+  R_wb: rotation of the pose X (base -> world); v_w: base velocity in the world frame (V);
+  v̄_b: measured base velocity in the base frame (stance-leg average, DESIGN §5.1).
+
+Jacobians in GTSAM's tangent conventions (Pose3 tangent is [rotation, translation] in the
+body frame, X ⊕ ξ = X·Exp(ξ); a Vector3 retracts additively):
+  ∂e/∂ξ = [S(R_wbᵀ v_w), 0₃ₓ₃]   (3, 6), because Exp(−θ)Rᵀv ≈ Rᵀv + S(Rᵀv) θ,
+  ∂e/∂v = R_wbᵀ                  (3, 3).
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import gtsam
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+F64 = NDArray[np.float64]
+
+
+def _skew(v: F64) -> F64:
+    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
+
+
+def leg_velocity_error(
+    pose: gtsam.Pose3, vel_w: ArrayLike, v_meas_b: ArrayLike, H: list[F64] | None = None
+) -> F64:
+    """e = R_wbᵀ v_w − v̄_b (3,) in m/s; fills ``H`` with [∂e/∂pose (3, 6), ∂e/∂v (3, 3)] if
+    given (a list of length 2)."""
+    Rt = pose.rotation().matrix().T
+    v_b = Rt @ np.asarray(vel_w, dtype=float)
+    if H is not None:
+        H[0] = np.hstack([_skew(v_b), np.zeros((3, 3))])
+        H[1] = Rt
+    return np.asarray(v_b - np.asarray(v_meas_b, dtype=float))
+
+
+def _error(
+    v_meas_b: F64, this: gtsam.CustomFactor, values: gtsam.Values, H: list[F64] | None
+) -> F64:
+    keys = this.keys()
+    return leg_velocity_error(values.atPose3(keys[0]), values.atVector(keys[1]), v_meas_b, H)
+
+
+def leg_velocity_factor(
+    pose_key: int, vel_key: int, v_meas_b: ArrayLike, noise: gtsam.noiseModel.Base
+) -> gtsam.CustomFactor:
+    """A CustomFactor on (pose_key: Pose3 base in world, vel_key: world velocity (3,) m/s)
+    measuring the base-frame velocity ``v_meas_b`` (3,) m/s with a 3-D ``noise`` model
+    (see :func:`factors.noise.leg_velocity_noise`)."""
+    v = np.array(v_meas_b, dtype=float).reshape(3)
+    return gtsam.CustomFactor(noise, [pose_key, vel_key], partial(_error, v))
