@@ -1,0 +1,43 @@
+"""Grouped bars of one metric: groups (e.g. scenarios or runs) by estimator."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+from matplotlib.axes import Axes
+
+from muse_graph.plots.style import style_of
+
+
+def plot_metric_bars(
+    ax: Axes, values: Mapping[str, Mapping[str, float | None]], ylabel: str
+) -> list[str]:
+    """One group of bars per outer key, one bar per estimator inside it (same colour everywhere).
+
+    values: group name -> estimator name -> metric value; a missing, None or NaN value draws no
+    bar. Estimators keep their first-seen order. Returns the estimator names in legend order.
+    """
+    names: list[str] = []
+    for per in values.values():
+        names.extend(n for n in per if n not in names)
+    groups = list(values)
+    width = 0.8 / max(len(names), 1)
+    x = np.arange(len(groups), dtype=float)
+    for j, name in enumerate(names):
+        xs, hs = [], []
+        for g, group in enumerate(groups):
+            v = values[group].get(name)
+            if v is not None and math.isfinite(v):
+                xs.append(x[g] - 0.4 + width * (j + 0.5))
+                hs.append(v)
+        st = style_of(name, j)
+        ax.bar(xs, hs, width=width * 0.95, color=st["color"], label=st["label"])
+    ax.set_xticks(x, groups)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y")
+    ax.set_axisbelow(True)
+    if names:
+        ax.legend(loc="best", frameon=False)
+    return names
