@@ -1,0 +1,32 @@
+"""Trajectory metrics with evo 1.38.1's numbers (numpy only): association, alignment, ATE, RPE,
+drift, velocity error and NEES.
+
+Typical use::
+
+    ref = Trajectory.from_groundtruth(rec)
+    res = ate(ref, est, align="se3")        # res.stats["rmse"] in m, res.rot_stats in degrees
+    rel = rpe(ref, est, delta=1.0, delta_unit="m")
+"""
+
+from muse_graph.metrics.alignment import ALIGN_METHODS, Alignment, compute_alignment
+from muse_graph.metrics.association import associate
+from muse_graph.metrics.ate import AteResult, ate
+from muse_graph.metrics.errors import MetricsError
+from muse_graph.metrics.rpe import RpeResult, rpe
+from muse_graph.metrics.stats import STAT_NAMES, statistics
+from muse_graph.metrics.trajectory import Trajectory
+
+__all__ = [
+    "ALIGN_METHODS",
+    "STAT_NAMES",
+    "Alignment",
+    "AteResult",
+    "MetricsError",
+    "RpeResult",
+    "Trajectory",
+    "associate",
+    "ate",
+    "compute_alignment",
+    "rpe",
+    "statistics",
+]
