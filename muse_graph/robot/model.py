@@ -10,6 +10,7 @@ One pinocchio ``Data`` is reused by all calls, so a RobotModel is not thread-saf
 from __future__ import annotations
 
 import itertools
+import math
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 
@@ -20,6 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from muse_graph.errors import RobotError
 from muse_graph.geometry import pose7_to_matrix
 from muse_graph.robot.chain import SerialChain
+from muse_graph.robot.ik import HipKneeLeg
 from muse_graph.robot.joint_map import JointMap
 
 F64 = NDArray[np.float64]
@@ -72,6 +74,9 @@ class RobotModel:
             self._fid[leg] = fid
             self._leg_jids[leg] = tuple(reversed(jids))
         self._chains = {leg: SerialChain.from_model(model, self._fid[leg]) for leg in self.legs}
+        self._hipknee = {leg: HipKneeLeg.from_chain(self._chains[leg]) for leg in self.legs}
+        self._leg_iq = {leg: list(self.leg_q_indices(leg)) for leg in self.legs}
+        self._q0 = np.asarray(pin.neutral(model), dtype=float)
         self._leg_iv = {
             leg: np.array(
                 [int(model.idx_vs[j]) + k for j in self._leg_jids[leg] for k in range(model.nvs[j])]
@@ -107,7 +112,7 @@ class RobotModel:
 
     def neutral(self) -> F64:
         """Neutral configuration (nq,): zero angles, continuous joints at (cos 0, sin 0)."""
-        return np.asarray(pin.neutral(self.model), dtype=float)
+        return self._q0.copy()
 
     @property
     def lower_limits(self) -> F64:
@@ -276,7 +281,17 @@ class RobotModel:
         if target.shape != (3,) or not np.isfinite(target).all():
             raise RobotError(f"leg_ik: p_foot_b must be a finite (3,) vector, got {target!r}")
         base = self.neutral() if q_init is None else self._q(q_init).copy()
-        iq = list(self.leg_q_indices(leg))
+        iq = self._leg_iq[leg]
+        hk = self._hipknee[leg]
+        if hk is not None:  # closed form, checked against pinocchio, polished if needed
+            ref = base[iq] if q_init is not None else self._mid_range(iq)
+            sol = self._pick_branch_one(hk, target, ref, iq, respect_limits)
+            if sol is not None:
+                q = base.copy()
+                q[iq] = sol
+                q, err = self._ik_lm(leg, target, q, tol, max_iter)
+                if err <= tol and (not respect_limits or self._within_limits(q, iq)):
+                    return q
         best_err = np.inf
         # usually the first start converges; the grid guards against the other IK branches
         starts = itertools.chain([base] if q_init is not None else [], self._ik_starts(leg, base))
@@ -295,6 +310,104 @@ class RobotModel:
             f"leg_ik: leg {leg} cannot reach {target.tolist()} m in the base "
             f"(closest {best_err:.3g} m away)"
         )
+
+    def leg_ik_batch(
+        self,
+        leg: str,
+        p_foot_b: ArrayLike,
+        q_init: ArrayLike | None = None,
+        *,
+        tol: float = 1e-12,
+        respect_limits: bool = True,
+    ) -> F64:
+        """:meth:`leg_ik` for many targets p_foot_b (N, 3) in the base, m -> q (N, nq).
+
+        q_init is (nq,) or (N, nq) (default neutral); its other joints are kept. For the
+        hip-x / thigh-y / knee-y leg the closed form runs for all N at once and is checked
+        against forward kinematics; rows that miss ``tol`` (and other leg shapes) go through
+        :meth:`leg_ik` one by one.
+        """
+        leg = self._leg(leg)
+        target = np.asarray(p_foot_b, dtype=float)
+        if target.ndim != 2 or target.shape[1] != 3 or not np.isfinite(target).all():
+            raise RobotError(f"leg_ik_batch: p_foot_b must be finite (N, 3), got {target.shape}")
+        n = target.shape[0]
+        if q_init is None:
+            q = np.tile(self.neutral(), (n, 1))
+        else:
+            q = np.array(np.broadcast_to(np.asarray(q_init, dtype=float), (n, self.nq)))
+        iq = list(self.leg_q_indices(leg))
+        todo = np.ones(n, dtype=bool)
+        hk, chain = self._hipknee[leg], self._chains[leg]
+        if hk is not None and chain is not None:
+            ref = q[:, iq] if q_init is not None else np.tile(self._mid_range(iq), (n, 1))
+            sol, ok = self._pick_branch(hk, target, ref, iq, respect_limits)
+            q[np.ix_(ok, iq)] = sol[ok]
+            p, _ = chain.evaluate(q, self.nv)
+            todo = ~ok | (np.linalg.norm(p - target, axis=1) > tol)
+        for i in np.flatnonzero(todo):
+            q[i] = self.leg_ik(
+                leg,
+                target[i],
+                None if q_init is None else q[i],
+                tol=tol,
+                respect_limits=respect_limits,
+            )
+        return q
+
+    def _mid_range(self, iq: list[int]) -> F64:
+        lo, hi = self.lower_limits[iq], self.upper_limits[iq]
+        finite = np.isfinite(lo) & np.isfinite(hi) & (hi - lo < 1e3)
+        return np.where(finite, 0.5 * (lo + hi), 0.0)
+
+    def _pick_branch_one(
+        self, hk: HipKneeLeg, target: F64, ref: F64, iq: list[int], respect_limits: bool
+    ) -> list[float] | None:
+        """Scalar :meth:`_pick_branch`: the closed-form branch nearest ``ref`` (3,), or None."""
+        lo = self.model.lowerPositionLimit
+        hi = self.model.upperPositionLimit
+        bounds = [(float(lo[i]) - 1e-9, float(hi[i]) + 1e-9) for i in iq]
+        rf = [float(x) for x in ref]
+        best, best_d = None, math.inf
+        for sol in hk.branches_one(target):
+            cand, inside = [], True
+            for a, (lo_j, hi_j), r_j in zip(sol, bounds, rf, strict=True):
+                # the 2*pi shift of the angle that lies within the limits, nearest the reference
+                pick, pick_d = a, math.inf
+                for s in (a, a - 2 * math.pi, a + 2 * math.pi):
+                    if lo_j <= s <= hi_j and abs(s - r_j) < pick_d:
+                        pick, pick_d = s, abs(s - r_j)
+                inside = inside and pick_d < math.inf
+                cand.append(pick)
+            if respect_limits and not inside:
+                continue
+            d = sum((c - r) ** 2 for c, r in zip(cand, rf, strict=True))
+            if d < best_d:
+                best, best_d = cand, d
+        return best
+
+    def _pick_branch(
+        self, hk: HipKneeLeg, target: F64, ref: F64, iq: list[int], respect_limits: bool
+    ) -> tuple[F64, NDArray[np.bool_]]:
+        """Closed-form branch (N, 3) nearest ``ref`` (N, 3), within limits if asked; ok (N,)."""
+        sols = hk.branches(target)  # (N, 4, 3)
+        lo, hi = self.lower_limits[iq], self.upper_limits[iq]
+        cand = sols[..., None] + 2 * np.pi * np.array([-1.0, 0.0, 1.0])  # (N, 4, 3, 3)
+        with np.errstate(invalid="ignore"):
+            inlim = (cand >= lo[:, None] - 1e-9) & (cand <= hi[:, None] + 1e-9)
+            dist = np.abs(cand - ref[:, None, :, None])
+            # per joint: the 2*pi shift inside the limits (or nearest ref), then per branch
+            score = np.where(inlim, dist, dist + 1e6)
+            score = np.where(np.isnan(score), np.inf, score)
+        k = np.argmin(score, axis=-1)
+        best = np.take_along_axis(cand, k[..., None], -1)[..., 0]  # (N, 4, 3)
+        joint_ok = np.take_along_axis(inlim, k[..., None], -1)[..., 0]
+        finite = np.isfinite(best).all(-1)
+        good = finite & joint_ok.all(-1) if respect_limits else finite
+        total = np.where(good, np.sum((best - ref[:, None]) ** 2, -1), np.inf)
+        b = np.argmin(total, axis=1)
+        sel = best[np.arange(len(b)), b]
+        return sel, np.isfinite(total[np.arange(len(b)), b])
 
     def _ik_starts(self, leg: str, base: F64) -> Iterator[F64]:
         """Starting configurations for leg_ik: mid-range, then a 3-per-joint grid of the limits.
