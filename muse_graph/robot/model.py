@@ -342,7 +342,7 @@ class RobotModel:
         if hk is not None and chain is not None:
             ref = q[:, iq] if q_init is not None else np.tile(self._mid_range(iq), (n, 1))
             sol, ok = self._pick_branch(hk, target, ref, iq, respect_limits)
-            q[np.ix_(ok, iq)] = sol[ok]
+            q[np.ix_(np.flatnonzero(ok), np.asarray(iq))] = sol[ok]
             p, _ = chain.evaluate(q, self.nv)
             todo = ~ok | (np.linalg.norm(p - target, axis=1) > tol)
         for i in np.flatnonzero(todo):
