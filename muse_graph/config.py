@@ -62,6 +62,10 @@ class TopicMap(StrictModel):
     groundtruth_feet: str = Field(
         "/groundtruth/feet", description="muse_graph_msgs/msg/FootLabels contact and slip labels"
     )
+    feet_contact: str = Field(
+        "/feet/contact",
+        description="muse_graph_msgs/msg/FootLabels contact flags from the robot (slip left empty)",
+    )
     meta: str = Field("/muse_graph/meta", description="std_msgs/String holding meta.yaml")
 
     def explicit(self) -> set[str]:
