@@ -39,6 +39,10 @@ def _root(
 
 # Commands register themselves below; each lives in the module that owns its feature.
 
+from muse_graph.metrics.cli import eval_cmd  # noqa: E402
+
+app.command("eval")(eval_cmd)
+
 
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""
