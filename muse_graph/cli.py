@@ -43,6 +43,11 @@ from muse_graph.metrics.cli import eval_cmd  # noqa: E402
 
 app.command("eval")(eval_cmd)
 
+from muse_graph.io.commands import convert_cmd, inspect_cmd  # noqa: E402
+
+app.command("inspect")(inspect_cmd)
+app.command("convert")(convert_cmd)
+
 
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""
