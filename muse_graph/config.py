@@ -162,6 +162,157 @@ class OutputsConfig(StrictModel):
     progress: bool = Field(True, description="show progress bars on long loops")
 
 
+class ContactConfig(StrictModel):
+    """Stance detection per leg (DESIGN §5.2)."""
+
+    mode: Literal["auto", "force_norm", "normal_force", "torque", "recorded"] = Field(
+        "auto",
+        description="auto follows the data: force_norm with full foot forces, normal_force when "
+        "only normal forces are logged, torque when there are no foot forces but joint torques; "
+        "recorded passes the robot's own contact flags through",
+    )
+    f_enter: float = Field(30.0, gt=0, description="enter stance above this force, N")
+    f_leave: float = Field(15.0, ge=0, description="leave stance below this force, N")
+    torque_dynamics: bool = Field(
+        False,
+        description="torque mode: subtract the leg's RNEA torque (q, dq, ddq); false: quasi-static",
+    )
+
+
+class LegOdometryConfig(StrictModel):
+    """Base velocity from the stance legs' kinematics (DESIGN §5.1)."""
+
+    dq_source: Literal["auto", "recording", "finite_difference"] = Field(
+        "auto",
+        description="joint velocity: auto uses the recording's dq when present, otherwise filtered "
+        "finite differences of q",
+    )
+    dq_cutoff_hz: float = Field(
+        25.0, gt=0, description="low-pass cutoff of the finite-difference joint velocity, Hz"
+    )
+    joint_velocity_std: float = Field(
+        0.05, gt=0, description="encoder velocity noise propagated through J, rad/s"
+    )
+    gyro_std: float = Field(
+        0.01, ge=0, description="angular-rate noise propagated through the ω×p term, rad/s"
+    )
+    velocity_std_floor: float = Field(
+        0.02,
+        ge=0,
+        description="per-leg model noise added to each leg's velocity (foot roll, impacts), m/s",
+    )
+
+
+class SlipConfig(StrictModel):
+    """Slip detection on stance feet (DESIGN §5.3)."""
+
+    enabled: bool = Field(True, description="run slip detection (false: every stance leg is good)")
+    v_slip: float = Field(
+        0.15,
+        gt=0,
+        description="horizontal foot speed in world above which a stance foot slips, m/s",
+    )
+    n_debounce: int = Field(
+        3, ge=1, description="consecutive samples above v_slip before a leg is flagged"
+    )
+    slip_covariance_gain: float = Field(
+        1e3,
+        ge=1,
+        description="R1 is multiplied by this when the leg average still holds slipping legs",
+    )
+    friction_cone: bool = Field(
+        False, description="also flag a stance foot whose force leaves the cone |f_t| > mu f_n"
+    )
+    mu: float = Field(0.6, gt=0, description="friction coefficient of the friction-cone test")
+
+
+class AttitudeConfig(StrictModel):
+    """Nonlinear observer (Grip et al.) cascaded with an XKF (DESIGN §5.4)."""
+
+    k_p: float = Field(10.0, gt=0, description="NLO proportional gain k_P, 1/s")
+    k_i: float = Field(0.02, gt=0, description="NLO integral gain k_I (bias pole near -k_I), 1/s")
+    bias_bound: float = Field(
+        0.1, gt=0, description="NLO gyro-bias saturation, each axis in [-bound, bound], rad/s"
+    )
+    q_att: float = Field(
+        1e-6, gt=0, description="XKF attitude process noise density (gyro noise²), rad²/s"
+    )
+    q_bias: float = Field(1e-8, ge=0, description="XKF gyro-bias random-walk density, rad²/s³")
+    p0_att: float = Field(1e-6, gt=0, description="XKF initial attitude variance, rad²")
+    p0_bias: float = Field(1e-6, gt=0, description="XKF initial gyro-bias variance, rad²/s²")
+    r_acc: float = Field(
+        0.04, gt=0, description="XKF variance of the normalized accelerometer direction, per axis"
+    )
+    r_mag_camera: float = Field(
+        1e-4,
+        gt=0,
+        description="XKF variance of the camera pseudo-magnetometer (camera attitude noise²), rad²",
+    )
+    r_mag_self: float = Field(
+        16.0,
+        gt=0,
+        description="XKF variance of the self-referenced pseudo-magnetometer (camera off): ignore",
+    )
+    reset_threshold: float = Field(
+        1e-3, description="reset the XKF to the NLO when the quaternion dot product drops below"
+    )
+    init_window_s: float = Field(
+        0.1, gt=0, description="initial roll/pitch from the mean accelerometer over this window, s"
+    )
+
+
+class FusionConfig(StrictModel):
+    """Kalman filter on world position and velocity (DESIGN §5.5)."""
+
+    acc_noise_density: float = Field(
+        0.1,
+        gt=0,
+        description="process noise of the input u = R f + g (accelerometer and attitude errors), "
+        "m/s²/√Hz",
+    )
+    camera_velocity: bool = Field(True, description="use the camera velocity z2")
+    camera_position: bool = Field(True, description="use the camera position z3")
+    camera_velocity_std: float = Field(
+        0.05, gt=0, description="camera velocity noise R2, per axis, m/s"
+    )
+    camera_position_std: float = Field(
+        0.5,
+        gt=0,
+        description="camera position noise R3, per axis, m (loose: VIO positions drift)",
+    )
+    p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
+    p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")
+
+
+class FrontendConfig(StrictModel):
+    """The MUSE filter front end (DESIGN §5.1–5.5)."""
+
+    camera: bool = Field(
+        True,
+        description="use the tracking camera (pseudo-magnetometer, velocity, position); "
+        "false: proprioceptive only, yaw is gyro-only",
+    )
+    camera_timeout_s: float = Field(
+        0.05,
+        gt=0,
+        description="a camera sample older than this no longer feeds the pseudo-magnetometer, s",
+    )
+    camera_gap_warn_s: float = Field(
+        0.5, gt=0, description="camera gaps longer than this are reported as dropouts, s"
+    )
+    contact: ContactConfig = Field(default_factory=ContactConfig, description="stance detection")
+    leg_odometry: LegOdometryConfig = Field(
+        default_factory=LegOdometryConfig, description="leg odometry"
+    )
+    slip: SlipConfig = Field(default_factory=SlipConfig, description="slip detection")
+    attitude: AttitudeConfig = Field(
+        default_factory=AttitudeConfig, description="attitude observer and XKF"
+    )
+    fusion: FusionConfig = Field(
+        default_factory=FusionConfig, description="position/velocity Kalman filter"
+    )
+
+
 class Config(StrictModel):
     """A whole experiment config."""
 
@@ -175,6 +326,9 @@ class Config(StrictModel):
         default_factory=EvaluationConfig, description="metrics settings"
     )
     outputs: OutputsConfig = Field(default_factory=OutputsConfig, description="results folder")
+    frontend: FrontendConfig = Field(
+        default_factory=FrontendConfig, description="MUSE filter front end"
+    )
 
     @field_validator("estimators")
     @classmethod

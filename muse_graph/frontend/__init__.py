@@ -1,0 +1,8 @@
+"""MUSE front end: contact, leg odometry, slip detection, NLO + XKF attitude and the [p, v] KF.
+
+``FilterPipeline(robot, config).run(recording) -> FilterResult`` (DESIGN §5.1–5.5).
+"""
+
+from muse_graph.frontend.result import FilterResult
+
+__all__ = ["FilterResult"]

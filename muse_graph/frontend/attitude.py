@@ -1,0 +1,185 @@
+"""Attitude: Grip et al. (2015) nonlinear observer cascaded with an XKF (Johansen & Fossen 2017).
+
+DESIGN §5.4. State: R_wb (base to world) and gyro bias b (base frame, rad/s). Measurements are
+normalized direction pairs: the accelerometer direction f_b/|f_b| against f_n = (0, 0, 1) (a
+level IMU at rest reads +g on z), and a pseudo-magnetometer m_b against its world reference m_n.
+
+The XKF is an error-state Kalman filter on (δθ, δb) with R = R̄ Exp(δθ), b = b̄ + δb: its state
+prediction and measurement Jacobians are evaluated at the NLO estimate (R̄, b̄), never at its own
+estimate, which is what makes the cascade globally stable. Kernels are compiled with numba.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from numpy.typing import ArrayLike, NDArray
+
+from muse_graph.frontend._so3 import (
+    cross,
+    exp_so3,
+    log_so3,
+    project_so3,
+    quat_exp,
+    quat_mul,
+    quat_to_rot,
+    rot_to_quat,
+    skew,
+)
+
+F64 = NDArray[np.float64]
+
+
+def initial_attitude(f_b: ArrayLike) -> F64:
+    """R_wb (3, 3) with yaw 0 whose roll and pitch make gravity explain the mean specific force.
+
+    f_b: (M, 3) or (3,) specific force in the base frame, m/s² (at rest: R_wb^T (0, 0, g)).
+    """
+    f = np.asarray(f_b, dtype=float).reshape(-1, 3).mean(axis=0)
+    roll = math.atan2(f[1], f[2])
+    pitch = math.atan2(-f[0], math.hypot(f[1], f[2]))
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return Ry @ Rx
+
+
+@njit(cache=True)
+def _unit(v):
+    return v / math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+
+
+@njit(cache=True)
+def nlo_innovation(R, f_b, m_b, m_n):
+    """J (3, 3) = Σ_i (v_i^n − R v_i^b)(v_i^b)^T over the pairs {v1, v3, v4} (DESIGN §5.4).
+
+    f_b, m_b: (3,) measured in the base (any length); m_n: (3,) world reference of m.
+    v1 = unit(f), v3 = unit(v1 × v2), v4 = unit(v1 × (v1 × v2)) in each frame; when f and m are
+    parallel only the v1 pair is used.
+    """
+    v1b = _unit(f_b)
+    v1n = np.array([0.0, 0.0, 1.0])
+    J = np.outer(v1n - R @ v1b, v1b)
+    c_b = cross(v1b, _unit(m_b))
+    c_n = cross(v1n, _unit(m_n))
+    if math.sqrt(c_b @ c_b) > 1e-6 and math.sqrt(c_n @ c_n) > 1e-6:
+        v3b = _unit(c_b)
+        v3n = _unit(c_n)
+        v4b = _unit(cross(v1b, v3b))
+        v4n = _unit(cross(v1n, v3n))
+        J += np.outer(v3n - R @ v3b, v3b)
+        J += np.outer(v4n - R @ v4b, v4b)
+    return J
+
+
+@njit(cache=True)
+def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max):
+    """One NLO step; returns (R_new (3, 3) on SO(3), b_new (3,) saturated to ±b_max per axis).
+
+    R: (3, 3) R_wb; b: (3,) gyro bias, rad/s; omega: (3,) gyro in base over the step, rad/s;
+    f_b, m_b: (3,) base-frame measurements; m_n: (3,) world reference of m; dt: s.
+    R̂ ← proj_SO3(R̂ Exp((ω − b̂) dt) + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), σ = vex(P_a(R̂^T J)).
+    """
+    J = nlo_innovation(R, f_b, m_b, m_n)
+    A = R.T @ J
+    sigma = np.empty(3)
+    sigma[0] = 0.5 * (A[2, 1] - A[1, 2])
+    sigma[1] = 0.5 * (A[0, 2] - A[2, 0])
+    sigma[2] = 0.5 * (A[1, 0] - A[0, 1])
+    R_new = project_so3(R @ exp_so3((omega - b) * dt) + (dt * k_p) * J)
+    b_new = b - (dt * k_p * k_i) * sigma
+    for i in range(3):
+        # Saturate on both sides.
+        b_new[i] = min(max(b_new[i], -b_max), b_max)
+    return R_new, b_new
+
+
+@njit(cache=True)
+def _scalar_updates(x, P, H3, y, r):
+    """Sequential scalar Kalman updates of the 6-state (x, P) with rows H3 (3, 3) on δθ.
+
+    y: (3,) innovation z − h(x̄) at x = 0 (the linear model's offset); r: per-row variance.
+    """
+    for i in range(3):
+        h = H3[i]
+        Ph = P[:, :3] @ h  # P H^T for a row acting on the first 3 states
+        s = h @ Ph[:3] + r
+        k = Ph / s
+        x += k * (y[i] - h @ x[:3])
+        P -= np.outer(k, Ph)
+    return x, P
+
+
+@njit(cache=True)
+def xkf_step(
+    q_hat,
+    b_hat,
+    P,
+    R_bar0,
+    b_bar0,
+    R_bar1,
+    q_bar1,
+    b_bar1,
+    omega,
+    dt,
+    z_f,
+    z_m,
+    m_n,
+    use_m,
+    r_f,
+    r_m,
+    q_att,
+    q_bias,
+):
+    """One XKF step from the NLO estimate x̄0 = (R_bar0, b_bar0) to x̄1 = (R_bar1, q_bar1, b_bar1).
+
+    q_hat (4,), b_hat (3,), P (6, 6): the XKF state and covariance of (δθ [base], δb).
+    omega: (3,) gyro in base over the step, rad/s; dt: s.
+    z_f, z_m: (3,) unit vectors measured in the base; m_n: (3,) unit world reference of z_m;
+    use_m: apply the z_m update; r_f, r_m: their variances per axis.
+    q_att (rad²/s), q_bias (rad²/s³): process noise densities, discretized as Q dt.
+    Prediction: f(x̄0) + F(x̄0)(x̂ − x̄0); measurement: h(x̄1) + H(x̄1)(x̂ − x̄1).
+    Returns (q_hat (4,), b_hat (3,), P (6, 6)).
+    """
+    u = omega - b_bar0
+    R_hat = quat_to_rot(q_hat)
+    dth = log_so3(R_bar0.T @ R_hat)
+    db = b_hat - b_bar0
+    Ptt = exp_so3(-u * dt)
+    # δθ⁺ = Exp(−u dt) δθ − dt δb, δb⁺ = δb (first order in dt for the bias coupling).
+    Phi = np.eye(6)
+    Phi[:3, :3] = Ptt
+    for i in range(3):
+        Phi[i, 3 + i] = -dt
+    dth_pred = Ptt @ dth - dt * db
+    R_pred = R_bar0 @ exp_so3(u * dt) @ exp_so3(dth_pred)
+    P = Phi @ P @ Phi.T
+    for i in range(3):
+        P[i, i] += q_att * dt
+        P[3 + i, 3 + i] += q_bias * dt
+    # Re-express the prediction as an error about the new linearization point x̄1.
+    x = np.empty(6)
+    x[:3] = log_so3(R_bar1.T @ R_pred)
+    x[3:] = b_hat - b_bar1
+    ez = np.array([0.0, 0.0, 1.0])
+    hf = R_bar1.T @ ez
+    x, P = _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
+    if use_m:
+        hm = R_bar1.T @ m_n
+        x, P = _scalar_updates(x, P, skew(hm), z_m - hm, r_m)
+    P = 0.5 * (P + P.T)
+    q_new = quat_mul(q_bar1, quat_exp(x[:3]))
+    if q_new @ q_hat < 0.0:
+        q_new = -q_new  # sign continuity with the previous step
+    return q_new, b_bar1 + x[3:], P
+
+
+@njit(cache=True)
+def quat_continuous(R, q_prev):
+    """Quaternion of R (3, 3) with the sign closest to q_prev (4,)."""
+    q = rot_to_quat(R)
+    if q @ q_prev < 0.0:
+        q = -q
+    return q

@@ -1,0 +1,194 @@
+"""The compiled per-step filter loop: NLO + XKF attitude, slip test, leg fusion and the [p, v] KF.
+
+Everything that does not depend on the filter state is computed beforehand by the pipeline and
+passed in as arrays at the IMU rate (N samples, L legs). Scalar settings travel in ``params``
+(indices below). Outputs are written into preallocated arrays.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from muse_graph.frontend._so3 import cross, quat_to_rot, rot_to_quat
+from muse_graph.frontend._timer import monotonic_ns
+from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
+from muse_graph.frontend.fusion import kf_predict, kf_update
+from muse_graph.frontend.leg_odometry import fuse_legs
+from muse_graph.frontend.slip import debounce_step, foot_speed_horizontal
+
+# Indices into ``params``.
+K_P, K_I, B_MAX = 0, 1, 2
+Q_ATT, Q_BIAS, P0_ATT, P0_BIAS = 3, 4, 5, 6
+R_ACC, R_MAG_CAM, R_MAG_SELF, RESET_THR = 7, 8, 9, 10
+ACC_DENSITY, CAM_VEL_VAR, CAM_POS_VAR, P0_POS, P0_VEL = 11, 12, 13, 14, 15
+SLIP_ON, V_SLIP, N_DEBOUNCE, SLIP_GAIN = 16, 17, 18, 19
+USE_CAM_VEL, USE_CAM_POS, GRAVITY = 20, 21, 22
+N_PARAMS = 23
+
+
+@njit(cache=True)
+def run_filter(
+    dt,
+    omega,
+    f_b,
+    mag_b,
+    mag_ok,
+    mag_fresh,
+    cam_ok,
+    cam_p,
+    cam_R,
+    cam_v,
+    p_feet,
+    v_legs_pre,
+    cov_legs,
+    contact,
+    cone,
+    R0,
+    params,
+    out_p,
+    out_q,
+    out_v,
+    out_b,
+    out_cov_p,
+    out_cov_v,
+    out_cov_att,
+    out_slip,
+    out_leg_v,
+    out_leg_cov,
+    out_step,
+    out_nlo_q,
+    out_nlo_b,
+):
+    """Run the filter over all N samples; fills the ``out_*`` arrays. Returns the anchor index.
+
+    dt: (N,) s since the previous sample (dt[0] unused); omega, f_b: (N, 3) gyro and specific
+    force in base; mag_b: (N, 3) camera pseudo-magnetometer R_ob^T x_o in base, valid where
+    mag_ok (N,), fresh camera sample where mag_fresh; cam_ok: (N,) a camera sample maps to this
+    step; cam_p, cam_v: (N, 3) base position and velocity in the camera odometry frame o;
+    cam_R: (N, 3, 3) R_ob; p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
+    −(J q̇ + ω_meas × p); cov_legs: (N, L, 3, 3); contact, cone: (N, L) bool; R0: (3, 3) initial
+    R_wb. The anchor index is the first camera step (−1 without camera).
+    """
+    n = dt.shape[0]
+    n_legs = contact.shape[1]
+    g_w = np.array([0.0, 0.0, -params[GRAVITY]])
+    x_o = np.array([1.0, 0.0, 0.0])
+    k_p, k_i, b_max = params[K_P], params[K_I], params[B_MAX]
+    slip_on = params[SLIP_ON] > 0.5
+    n_deb = int(params[N_DEBOUNCE])
+
+    R_bar = R0.copy()
+    q_bar = rot_to_quat(R_bar)
+    b_bar = np.zeros(3)
+    q_hat = q_bar.copy()
+    b_hat = np.zeros(3)
+    P_att = np.zeros((6, 6))
+    for i in range(3):
+        P_att[i, i] = params[P0_ATT]
+        P_att[3 + i, 3 + i] = params[P0_BIAS]
+    x = np.zeros(6)
+    P = np.zeros((6, 6))
+    for i in range(3):
+        P[i, i] = params[P0_POS]
+        P[3 + i, 3 + i] = params[P0_VEL]
+    m_n = x_o.copy()
+    anchor = -1
+    R_wo = np.eye(3)
+    p_wo = np.zeros(3)
+    counters = np.zeros(n_legs, dtype=np.int64)
+    use = np.zeros(n_legs, dtype=np.bool_)
+    v_legs = np.empty((n_legs, 3))
+    u_prev = R_bar @ f_b[0] + g_w
+
+    for k in range(n):
+        t_start = monotonic_ns()
+        if k > 0:
+            h = dt[k]
+            w_mid = 0.5 * (omega[k - 1] + omega[k])
+            cam_mag = anchor >= 0 and mag_ok[k]
+            m_b = mag_b[k] if cam_mag else R_bar.T @ m_n  # self-reference without camera
+            R_new, b_new = nlo_step(R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max)
+            q_new = quat_continuous(R_new, q_bar)
+            fresh = cam_mag and mag_fresh[k]
+            z_f = f_b[k] / np.sqrt(f_b[k] @ f_b[k])
+            z_m = m_b / np.sqrt(m_b @ m_b)
+            r_m = params[R_MAG_CAM] if fresh else params[R_MAG_SELF]
+            q_hat, b_hat, P_att = xkf_step(
+                q_hat, b_hat, P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
+                z_f, z_m, m_n, True, params[R_ACC], r_m, params[Q_ATT], params[Q_BIAS],
+            )  # fmt: skip
+            R_bar, q_bar, b_bar = R_new, q_new, b_new
+            if q_bar @ q_hat < params[RESET_THR]:
+                q_hat = q_bar.copy()
+                b_hat = b_bar.copy()
+                P_att[:, :] = 0.0
+                for i in range(3):
+                    P_att[i, i] = params[P0_ATT]
+                    P_att[3 + i, 3 + i] = params[P0_BIAS]
+        R_hat = quat_to_rot(q_hat)
+        u = R_hat @ f_b[k] + g_w
+        if k > 0:
+            kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY])
+        u_prev = u
+        v_pred = x[3:6].copy()
+
+        # Leg odometry with the slip test on the predicted velocity.
+        any_good = False
+        any_stance = False
+        for leg in range(n_legs):
+            v_legs[leg] = v_legs_pre[k, leg] + cross(b_hat, p_feet[k, leg])
+            s = False
+            if slip_on and contact[k, leg]:
+                if k == 0:
+                    s = False
+                else:
+                    exceeds = foot_speed_horizontal(v_pred, R_hat, v_legs[leg]) > params[V_SLIP]
+                    counters[leg], s = debounce_step(counters[leg], exceeds, True, n_deb)
+                s = s or cone[k, leg]
+            else:
+                counters[leg] = 0
+            out_slip[k, leg] = s
+            any_stance = any_stance or contact[k, leg]
+            any_good = any_good or (contact[k, leg] and not s)
+        gain = 1.0
+        for leg in range(n_legs):
+            if any_good:
+                use[leg] = contact[k, leg] and not out_slip[k, leg]
+            else:
+                use[leg] = contact[k, leg]
+        if any_stance and not any_good:
+            gain = params[SLIP_GAIN]  # only slipping legs remain: keep them, trust them less
+        v_b, cov_b, n_s = fuse_legs(v_legs, cov_legs[k], use)
+        cov_b *= gain
+        out_leg_v[k] = v_b
+        out_leg_cov[k] = cov_b
+        if n_s > 0:
+            if k == 0:
+                x[3:6] = R_hat @ v_b
+            else:
+                kf_update(x, P, R_hat @ v_b, R_hat @ cov_b @ R_hat.T, 3)
+
+        # Camera: anchored to the filter's pose at its first sample.
+        if cam_ok[k]:
+            if anchor < 0:
+                anchor = k
+                R_wo = R_hat @ cam_R[k].T
+                p_wo = x[0:3] - R_wo @ cam_p[k]
+                m_n = R_wo @ x_o
+            if params[USE_CAM_VEL] > 0.5:
+                kf_update(x, P, R_wo @ cam_v[k], params[CAM_VEL_VAR] * np.eye(3), 3)
+            if params[USE_CAM_POS] > 0.5 and anchor < k:
+                kf_update(x, P, R_wo @ cam_p[k] + p_wo, params[CAM_POS_VAR] * np.eye(3), 0)
+
+        out_p[k] = x[0:3]
+        out_v[k] = x[3:6]
+        out_q[k] = q_hat
+        out_b[k] = b_hat
+        out_cov_p[k] = P[0:3, 0:3]
+        out_cov_v[k] = P[3:6, 3:6]
+        out_cov_att[k] = P_att[0:3, 0:3]
+        out_nlo_q[k] = q_bar
+        out_nlo_b[k] = b_bar
+        out_step[k] = (monotonic_ns() - t_start) * 1e-9
+    return anchor
