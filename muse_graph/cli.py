@@ -48,6 +48,11 @@ from muse_graph.io.commands import convert_cmd, inspect_cmd  # noqa: E402
 app.command("inspect")(inspect_cmd)
 app.command("convert")(convert_cmd)
 
+from muse_graph.run_cli import compare_cmd, run_cmd  # noqa: E402
+
+app.command("run")(run_cmd)
+app.command("compare")(compare_cmd)
+
 
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""

@@ -1,0 +1,397 @@
+"""One experiment run: config -> Recording -> estimators -> metrics -> results folder.
+
+The run folder (DESIGN §6) holds ``config.yaml`` (fully resolved), ``trajectories/<name>.tum``,
+``metrics.json``, ``metrics.csv`` and ``figures/``. It is written atomically at the end, so an
+error or Ctrl-C at any point leaves no folder behind. Estimators never touch files; this module
+owns the loop, the timing, the evaluation and the output (as KISS-ICP's pipeline does).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
+
+import numpy as np
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from muse_graph.config import ESTIMATORS, Config, load_config
+from muse_graph.errors import ConfigError, DataError
+from muse_graph.evaluation import score, settings
+from muse_graph.metrics import Trajectory
+from muse_graph.recording import Meta, Recording, transform_from_yaml, transform_to_yaml
+from muse_graph.results import (
+    atomic_run_dir,
+    check_out_dir,
+    default_out_dir,
+    metrics_document,
+    write_config,
+    write_metrics,
+)
+from muse_graph.tables import metrics_table
+
+if TYPE_CHECKING:
+    from muse_graph.frontend import FilterResult
+    from muse_graph.robot import RobotModel
+
+SMOOTHER_NAMES = ("isam2", "isam2_online", "batch", "fixed_lag")
+NO_GT_WARNING = "no ground truth in the recording: no metrics were computed"
+
+
+@dataclass
+class EstimatorRun:
+    """One estimator's output: its trajectory (own world frame) and timing, s.
+
+    keyframes: a sparser trajectory that carries the covariances (the smoothers' keyframes with
+    their marginals), used for NEES and ±3σ bands when ``trajectory`` has none.
+    """
+
+    name: str
+    trajectory: Trajectory
+    runtime_s: float
+    compile_s: float = 0.0
+    keyframes: Trajectory | None = None
+
+
+@dataclass
+class RunResult:
+    """What :func:`run_experiment` produced (the folder holds the same on disk).
+
+    out_dir: the run folder. metrics: the metrics.json document. trajectories: name ->
+    trajectory as written to TUM (each in its own world frame). aligned: name -> trajectory in
+    the ground truth's frame (se3 ATE alignment; the raw trajectory without ground truth).
+    figures: written figure paths. filter: the front end's full result, if it ran.
+    """
+
+    out_dir: Path
+    config: Config
+    metrics: dict[str, Any]
+    trajectories: dict[str, Trajectory]
+    aligned: dict[str, Trajectory]
+    figures: list[Path] = field(default_factory=list)
+    filter: FilterResult | None = None
+
+    @property
+    def warnings(self) -> list[str]:
+        """The warnings of metrics.json."""
+        return list(self.metrics["warnings"])
+
+
+# ---- input -------------------------------------------------------------------------------------
+
+
+def _resolve_path(path: Path, config_dir: Path | None) -> Path:
+    """A dataset path as given, or relative to the config's folder when only that exists."""
+    if path.exists() or path.is_absolute() or config_dir is None:
+        return path
+    alt = config_dir / path
+    return alt if alt.exists() else path
+
+
+def load_input(cfg: Config, data: Path | None = None, config_dir: Path | None = None) -> Recording:
+    """The Recording a config names: ``data`` (the --data flag), else dataset.path, else
+    dataset.simulate. Raises DataError for a missing file, ConfigError when nothing is named."""
+    path = data if data is not None else cfg.dataset.path
+    if path is not None:
+        path = _resolve_path(Path(path), None if data is not None else config_dir)
+        if not path.exists():
+            raise DataError(f"recording not found: {path}")
+        from muse_graph.io import load_recording
+
+        topics = cfg.dataset.topics
+        return load_recording(path, format=cfg.dataset.format, topics=topics)
+    sim = cfg.dataset.simulate
+    if sim is None:
+        raise ConfigError("the config names no recording: set dataset.path or dataset.simulate")
+    from muse_graph.simulate import simulate
+
+    return simulate(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise)
+
+
+def resolve_robot(cfg: Config, rec: Recording) -> tuple[RobotModel, Recording]:
+    """Load the robot (config value, else meta.yaml) and put the resolved (4, 4) extrinsics and
+    the robot's name and legs into the recording's meta."""
+    from muse_graph.robot import load_robot
+
+    meta = rec.meta
+    name = cfg.robot.model or meta.robot
+    legs = cfg.robot.legs or (dict(meta.legs) if meta.legs else None)
+    base_dir = None if cfg.robot.model else meta.base_dir
+    robot = load_robot(name, legs=legs, base_dir=base_dir)
+
+    def extrinsic(value: Any, fallback: Any, what: str) -> Any:
+        t = fallback if value is None else transform_from_yaml(value, what)
+        return robot.resolve_transform(t)
+
+    new_meta = dataclasses.replace(
+        meta,
+        robot=name,
+        legs=legs or dict(meta.legs),
+        T_b_imu=extrinsic(cfg.robot.T_b_imu, meta.T_b_imu, "robot.T_b_imu"),
+        T_b_c=extrinsic(cfg.robot.T_b_c, meta.T_b_c, "robot.T_b_c"),
+    )
+    return robot, rec.replace(meta=new_meta)
+
+
+def resolved_config(cfg: Config, meta: Meta, data: Path | None) -> dict[str, Any]:
+    """The config as run: every default explicit, --data and the robot from meta.yaml filled in."""
+    d = cfg.model_dump(mode="json")
+    if data is not None:
+        d["dataset"]["path"] = str(data)
+        d["dataset"]["simulate"] = None
+    rob = d["robot"]
+    rob["model"] = rob["model"] or meta.robot
+    rob["legs"] = rob["legs"] or dict(meta.legs)
+    rob["T_b_imu"] = transform_to_yaml(meta.T_b_imu)
+    rob["T_b_c"] = transform_to_yaml(meta.T_b_c)
+    return d
+
+
+# ---- estimators --------------------------------------------------------------------------------
+
+
+@contextmanager
+def _progress(enabled: bool, console: Console, total: int) -> Iterator[Callable[[str], None]]:
+    """A progress bar over the run's ``total`` stages; yields ``step(description)``."""
+    if not enabled:
+        yield lambda _desc: None
+        return
+    with Progress(
+        TextColumn("{task.description:<28}"),
+        BarColumn(),
+        TextColumn("{task.completed}/{task.total}"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
+        task = bar.add_task("starting", total=total)
+        state = {"n": 0}
+
+        def step(desc: str) -> None:
+            if state["n"]:
+                bar.advance(task)
+            state["n"] += 1
+            bar.update(task, description=desc)
+
+        yield step
+        bar.advance(task)
+
+
+def _filter_trajectory(fr: FilterResult) -> Trajectory:
+    """The filter estimate with its world-frame position covariance (N, 3, 3)."""
+    return Trajectory(fr.t_ns, fr.position, fr.quat, fr.velocity, fr.cov_p, name="filter")
+
+
+def run_estimators(
+    cfg: Config, rec: Recording, robot: RobotModel, step: Callable[[str], None]
+) -> tuple[dict[str, EstimatorRun], FilterResult | None, list[str]]:
+    """Run the configured estimators on ``rec``; returns (runs by name, filter result, warnings).
+
+    The smoothers need the front end's contact/slip decisions, so the filter runs whenever a
+    smoother is asked for, and is reported only when listed itself.
+    """
+    wanted = list(cfg.estimators)
+    runs: dict[str, EstimatorRun] = {}
+    warnings: list[str] = []
+    if "camera" in wanted:
+        step("camera baseline")
+        if rec.camera is None or len(rec.camera) < 2:
+            warnings.append("camera estimator skipped: the recording has no camera stream")
+        else:
+            t0 = time.perf_counter()
+            traj = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c))
+            runs["camera"] = EstimatorRun("camera", traj, time.perf_counter() - t0)
+    fr: FilterResult | None = None
+    smoothers = [n for n in wanted if n in SMOOTHER_NAMES]
+    if "filter" in wanted or smoothers:
+        from muse_graph.frontend import FilterPipeline
+
+        step("MUSE filter")
+        t0 = time.perf_counter()
+        fr = FilterPipeline(robot, cfg.frontend).run(rec)
+        wall = time.perf_counter() - t0
+        warnings.extend(fr.warnings)
+        if "filter" in wanted:
+            runtime = fr.runtime_s if fr.runtime_s > 0 else wall - fr.compile_s
+            runs["filter"] = EstimatorRun("filter", _filter_trajectory(fr), runtime, fr.compile_s)
+    if smoothers:
+        assert fr is not None
+        runs.update(_run_smoothers(cfg, rec, robot, fr, smoothers, step, warnings))
+    return {n: runs[n] for n in ESTIMATORS if n in runs}, fr, warnings
+
+
+def _run_smoothers(
+    cfg: Config,
+    rec: Recording,
+    robot: RobotModel,
+    fr: FilterResult,
+    names: Sequence[str],
+    step: Callable[[str], None],
+    warnings: list[str],
+) -> dict[str, EstimatorRun]:
+    """The GTSAM back end's outputs among ``names`` (isam2 and isam2_online share one run)."""
+    from muse_graph.backend import run_smoother
+
+    out: dict[str, EstimatorRun] = {}
+    solvers = list(dict.fromkeys("isam2" if n == "isam2_online" else n for n in names))
+    for solver in solvers:
+        step(f"smoother: {solver}")
+        # FilterResult is frozen; the back end's LegOdometry protocol only reads its fields.
+        front = cast(Any, fr)
+        results = run_smoother(rec, front, robot, cfg.backend, solver=solver)
+        for name, res in results.items():
+            if name not in names:
+                continue
+            warnings.extend(w for w in res.warnings if w not in warnings)
+            kf = (
+                res.to_trajectory(keyframes_only=True)
+                if res.keyframes.cov_pose is not None
+                else None
+            )
+            out[name] = EstimatorRun(name, res.to_trajectory(), res.runtime_s, keyframes=kf)
+    return out
+
+
+# ---- the run -----------------------------------------------------------------------------------
+
+
+def evaluate(
+    cfg: Config, rec: Recording, runs: dict[str, EstimatorRun]
+) -> tuple[
+    dict[str, dict[str, float | None]], dict[str, Trajectory], dict[str, Trajectory], list[str]
+]:
+    """Metrics per estimator, trajectories in the ground truth's frame, the trajectories that
+    carry covariances (same frame, for ±3σ bands), and warnings."""
+    duration = rec.duration_s
+    per: dict[str, dict[str, float | None]] = {}
+    aligned: dict[str, Trajectory] = {}
+    bands: dict[str, Trajectory] = {}
+    warnings: list[str] = []
+    gt = Trajectory.from_groundtruth(rec) if rec.groundtruth is not None else None
+    if gt is not None:
+        aligned["groundtruth"] = gt
+    else:
+        warnings.append(NO_GT_WARNING)
+    to_score = cfg.evaluation.estimators
+    for name, run in runs.items():
+        values: dict[str, float | None] = {}
+        aligned[name] = run.trajectory
+        if gt is not None and (to_score is None or name in to_score):
+            s = score(gt, run.trajectory, cfg.evaluation, covariances=run.keyframes)
+            values.update(s.values)
+            if s.ate is not None:
+                aligned[name] = s.ate.alignment.apply(run.trajectory)
+                if run.keyframes is not None:
+                    bands[name] = s.ate.alignment.apply(run.keyframes)
+                elif run.trajectory.covariances is not None:
+                    bands[name] = aligned[name]
+            else:
+                warnings.append(f"{name}: not scored ({s.reason})")
+        values["runtime_s"] = run.runtime_s
+        values["realtime_factor"] = duration / run.runtime_s if run.runtime_s > 0 else None
+        values["compile_s"] = run.compile_s
+        per[name] = values
+    return per, aligned, bands, warnings
+
+
+def run_experiment(
+    config: Path | Config | None,
+    *,
+    data: Path | None = None,
+    out: Path | None = None,
+    overrides: Sequence[str] = (),
+    force: bool = False,
+    console: Console | None = None,
+    quiet: bool = False,
+) -> RunResult:
+    """Run one config end to end and write its results folder; see the module docstring.
+
+    config: a YAML path or an already built Config. data: overrides the dataset. out: the run
+    folder (default ``results/<config stem>_<YYYYmmdd-HHMMSS>``). overrides: ``key.path=value``
+    strings. force: replace an existing ``out``. quiet: print neither progress nor the table.
+    """
+    console = console or Console()
+    if isinstance(config, Config):
+        cfg = config.model_copy(deep=True)
+        if overrides:
+            from muse_graph.config import apply_overrides, config_from_dict
+
+            cfg = config_from_dict(apply_overrides(cfg.model_dump(mode="json"), list(overrides)))
+        config_path: Path | None = None
+    else:
+        config_path = Path(config) if config is not None else None
+        cfg = load_config(config_path, list(overrides))
+    out = Path(out) if out is not None else default_out_dir(config_path)
+    check_out_dir(out, force)  # fail before any work
+    with _progress(cfg.outputs.progress and not quiet, console, _n_stages(cfg)) as step:
+        step("loading recording")
+        rec = load_input(cfg, data, config_path.parent if config_path else None)
+        robot, rec = resolve_robot(cfg, rec)
+        runs, fr, warnings = run_estimators(cfg, rec, robot, step)
+        step("evaluating")
+        per, aligned, bands, eval_warnings = evaluate(cfg, rec, runs)
+        warnings = list(dict.fromkeys([*warnings, *eval_warnings]))
+        doc = metrics_document(
+            rec.meta.sequence, rec.duration_s, settings(cfg.evaluation), warnings, per
+        )
+        trajectories = {n: r.trajectory for n, r in runs.items()}
+        step("writing results")
+        figures: list[Path] = []
+        with atomic_run_dir(out, force) as tmp:
+            write_config(tmp, resolved_config(cfg, rec.meta, data))
+            (tmp / "trajectories").mkdir()
+            if rec.groundtruth is not None:
+                Trajectory.from_groundtruth(rec).to_tum(tmp / "trajectories" / "groundtruth.tum")
+            for name, traj in trajectories.items():
+                traj.to_tum(tmp / "trajectories" / f"{name}.tum")
+            write_metrics(tmp, doc)
+            if cfg.outputs.figures:
+                step("figures")
+                from muse_graph.run_figures import make_run_figures
+
+                made = make_run_figures(
+                    tmp / "figures",
+                    aligned,
+                    doc["estimators"],
+                    rec.t0_ns,
+                    bands,
+                    _contact_data(fr, rec),
+                    cfg.outputs.formats,
+                    cfg.outputs.dpi,
+                )
+                figures = [out / p.relative_to(tmp) for p in made]
+    result = RunResult(out, cfg, doc, trajectories, aligned, figures, fr)
+    if not quiet:
+        console.print(metrics_table(doc, title=f"{doc['sequence']} ({doc['duration_s']:.1f} s)"))
+        for w in doc["warnings"]:
+            console.print(f"[yellow]warning:[/yellow] {w}")
+        console.print(f"results written to [bold]{out}[/bold]")
+    return result
+
+
+def _n_stages(cfg: Config) -> int:
+    """Progress stages: load, each estimator run, evaluate, write, figures."""
+    est = set(cfg.estimators)
+    solvers = {"isam2" if n == "isam2_online" else n for n in est & set(SMOOTHER_NAMES)}
+    runs_filter = "filter" in est or bool(solvers)
+    return 3 + int(cfg.outputs.figures) + int("camera" in est) + int(runs_filter) + len(solvers)
+
+
+def _contact_data(fr: FilterResult | None, rec: Recording) -> Any:
+    if fr is None:
+        return None
+    from muse_graph.run_figures import ContactData
+
+    feet = rec.feet
+    gt_t = gt_slip = gt_contact = None
+    if feet is not None and feet.gt_slip is not None:
+        order = [feet.legs.index(leg) for leg in fr.legs]
+        gt_t = feet.t_ns
+        gt_slip = feet.gt_slip[:, order]
+        gt_contact = None if feet.gt_contact is None else feet.gt_contact[:, order]
+    return ContactData(fr.t_ns, fr.legs, fr.contact, fr.slip, gt_t, gt_slip, gt_contact)
