@@ -1,18 +1,60 @@
-"""Optional robots from the ``example_robot_data`` package (extra ``robots``), loaded lazily."""
+"""Optional robots from the ``example_robot_data`` package (extra ``robots``), imported lazily.
+
+Only the URDF file is taken from the package; the model is built here as a fixed-base model
+like every other (the package's own loaders add a free-flyer root and load meshes).
+"""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
+from pathlib import Path
 
 from muse_graph.errors import RobotError
 from muse_graph.robot.model import RobotModel
 
-INSTALL_HINT = "pip install muse-graph[robots]"
+INSTALL_HINT = "pip install 'muse-graph[robots]' (the example-robot-data-loaders package)"
 
-# example_robot_data name -> its loader name and default legs (leg -> foot frame).
-EXTRA_ROBOTS: dict[str, tuple[str, dict[str, str]]] = {}
+
+def _legs(names: tuple[str, str, str, str], fmt: str) -> dict[str, str]:
+    return {leg: fmt.format(leg=leg, low=leg.lower()) for leg in names}
+
+
+# name -> default legs (leg -> foot frame), front-left, front-right, hind-left, hind-right.
+EXTRA_ROBOTS: dict[str, dict[str, str]] = {
+    "go1": _legs(("FL", "FR", "RL", "RR"), "{leg}_foot"),
+    "a1": _legs(("FL", "FR", "RL", "RR"), "{leg}_foot"),
+    "go2": _legs(("FL", "FR", "RL", "RR"), "{leg}_foot"),
+    "anymal_c": _legs(("LF", "RF", "LH", "RH"), "{leg}_FOOT"),
+    "hyq": _legs(("LF", "RF", "LH", "RH"), "{low}_foot"),
+    "solo12": _legs(("FL", "FR", "HL", "HR"), "{leg}_FOOT"),
+}
+
+
+def extra_urdf_path(name: str) -> Path:
+    """Path of the URDF that example_robot_data ships for ``name``.
+
+    Raises RobotError with an install hint when the package is missing.
+    """
+    try:
+        from example_robot_data.robots_loader import ROBOTS
+        from example_robot_data.utils import getModelPath
+    except ImportError:
+        raise RobotError(
+            f"robot {name!r} needs the optional robots extra: {INSTALL_HINT}"
+        ) from None
+    if name not in ROBOTS:
+        raise RobotError(f"example_robot_data has no robot {name!r}")
+    loader = ROBOTS[name]
+    sub = os.path.join(loader.path, loader.urdf_subpath, loader.urdf_filename)
+    try:
+        return Path(getModelPath(sub)) / sub
+    except OSError as exc:  # the package raises IOError when the file is not installed
+        raise RobotError(f"example_robot_data cannot find {sub}: {exc}") from None
 
 
 def load_extra(name: str, legs: Mapping[str, str] | None = None) -> RobotModel:
-    """RobotModel of an example_robot_data robot, fixed-base; RobotError with a hint if absent."""
-    raise RobotError(f"robot {name!r} needs example_robot_data: {INSTALL_HINT}")
+    """Fixed-base RobotModel of an example_robot_data robot (one of :data:`EXTRA_ROBOTS`)."""
+    from muse_graph.robot.loader import from_urdf
+
+    return from_urdf(extra_urdf_path(name), legs or EXTRA_ROBOTS[name], name=name)

@@ -8,6 +8,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from muse_graph.errors import RobotError
+from muse_graph.robot.extra_models import EXTRA_ROBOTS, load_extra
 from muse_graph.robot.model import RobotModel
 
 MODELS_DIR = Path(__file__).parent / "models"
@@ -32,8 +33,6 @@ def load_robot(
     base_dir: folder that a relative URDF path is relative to (a recording's folder).
     Raises RobotError for an unknown name, an unreadable URDF or a missing foot frame.
     """
-    from muse_graph.robot.extra_models import EXTRA_ROBOTS, load_extra
-
     key = str(name_or_path)
     if key in BUILTIN:
         return from_urdf(MODELS_DIR / f"{key}.urdf", legs or BUILTIN[key], name=key)
