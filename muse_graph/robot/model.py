@@ -501,6 +501,17 @@ class RobotModel:
         finally:
             self.model.gravity.linear = saved
 
+    def _rnea_batch(self, q: F64, v: F64, a: F64, gravity_b: ArrayLike | None) -> F64:
+        """:meth:`rnea` for rows of q, v, a (N, nq/nv) -> (N, nv), without per-row checks."""
+        model, data = self.model, self._data
+        saved = model.gravity.linear.copy()
+        if gravity_b is not None:
+            model.gravity.linear = np.asarray(gravity_b, dtype=float).reshape(3)
+        try:
+            return np.stack([pin.rnea(model, data, q[i], v[i], a[i]) for i in range(len(q))])
+        finally:
+            model.gravity.linear = saved
+
     def foot_forces_from_torque(
         self,
         q: ArrayLike,
@@ -523,7 +534,7 @@ class RobotModel:
             ta = np.asarray(tau, dtype=float)
             if va.shape != (n, self.nv) or aa.shape != (n, self.nv) or ta.shape != (n, self.nv):
                 raise RobotError(f"v, a and tau must be (N, {self.nv}) like q (N, {self.nq})")
-            tdyn = np.stack([self.rnea(qa[i], va[i], aa[i], gravity_b) for i in range(n)])
+            tdyn = self._rnea_batch(qa, va, aa, gravity_b)
             _, J = self.leg_kinematics(qa)
             out = np.empty((n, len(self.legs), 3))
             for k, leg in enumerate(self.legs):
