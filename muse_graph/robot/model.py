@@ -73,6 +73,13 @@ class RobotModel:
                 )
             self._fid[leg] = fid
             self._leg_jids[leg] = tuple(reversed(jids))
+        shared = set.intersection(*(set(j) for j in self._leg_jids.values()))
+        if shared:  # e.g. a URDF with a floating root joint: the base must be the root link
+            names = [str(model.names[j]) for j in sorted(shared)]
+            raise RobotError(
+                f"robot {self.name}: joint(s) {names} move every foot; the URDF must have the "
+                "base as its root link, without a floating or other joint above the legs"
+            )
         self._chains = {leg: SerialChain.from_model(model, self._fid[leg]) for leg in self.legs}
         self._hipknee = {leg: HipKneeLeg.from_chain(self._chains[leg]) for leg in self.legs}
         self._leg_iq = {leg: list(self.leg_q_indices(leg)) for leg in self.legs}

@@ -105,3 +105,17 @@ def test_example_robot_data_models(name: str, n_legs: int, mass_range: tuple[flo
         assert np.abs(J[2, k] - robot.foot_jacobian(leg, Q[2])).max() < 1e-12
         q = robot.leg_ik(leg, p[3, k], Q[3] + 0.02)
         assert np.linalg.norm(robot.foot_position(leg, q) - p[3, k]) < 1e-12, f"{name} {leg} IK"
+
+
+def test_urdf_with_joint_above_all_legs_is_refused(tmp_path: Path) -> None:
+    # put a floating joint between a world link and the torso, as some URDFs do
+    text = (HERE / "biped.urdf").read_text()
+    text = text.replace(
+        '<link name="torso">',
+        '<link name="world"/><joint name="float" type="floating"><parent link="world"/>'
+        '<child link="torso"/></joint><link name="torso">',
+        1,
+    )
+    (tmp_path / "floating.urdf").write_text(text)
+    with pytest.raises(RobotError, match="'float'.*move every foot"):
+        load_robot(tmp_path / "floating.urdf", {"left": "left_foot", "right": "right_foot"})
