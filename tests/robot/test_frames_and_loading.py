@@ -117,5 +117,5 @@ def test_urdf_with_joint_above_all_legs_is_refused(tmp_path: Path) -> None:
         1,
     )
     (tmp_path / "floating.urdf").write_text(text)
-    with pytest.raises(RobotError, match="'float'.*move every foot"):
+    with pytest.raises(RobotError, match=r"'float'.*move every foot"):
         load_robot(tmp_path / "floating.urdf", {"left": "left_foot", "right": "right_foot"})
