@@ -33,7 +33,7 @@ from muse_graph.results import (
     write_config,
     write_metrics,
 )
-from muse_graph.tables import metrics_table
+from muse_graph.tables import metrics_table, table_console
 
 if TYPE_CHECKING:
     from muse_graph.frontend import FilterResult
@@ -315,7 +315,7 @@ def run_experiment(
     folder (default ``results/<config stem>_<YYYYmmdd-HHMMSS>``). overrides: ``key.path=value``
     strings. force: replace an existing ``out``. quiet: print neither progress nor the table.
     """
-    console = console or Console()
+    console = console or table_console()
     if isinstance(config, Config):
         cfg = config.model_copy(deep=True)
         if overrides:

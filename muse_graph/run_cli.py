@@ -61,13 +61,11 @@ def compare_cmd(
     ] = "ate_trans_rmse_m",
 ) -> None:
     """One table of every estimator across several run folders."""
-    from rich.console import Console
-
     from muse_graph.compare import load_comparison, write_bar_chart
-    from muse_graph.tables import rich_rows_table
+    from muse_graph.tables import rich_rows_table, table_console
 
     comp = load_comparison(dirs)
-    Console().print(rich_rows_table(comp.rows))
+    table_console().print(rich_rows_table(comp.rows))
     if markdown is not None:
         markdown.write_text(comp.markdown())
     if csv is not None:

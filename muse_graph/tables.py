@@ -8,6 +8,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from rich.console import Console
 from rich.table import Table
 
 # (metrics.json key, column heading, format)
@@ -24,6 +25,12 @@ COLUMNS: tuple[tuple[str, str, str], ...] = (
     ("runtime_s", "runtime [s]", ".2f"),
     ("realtime_factor", "x realtime", ".0f"),
 )
+
+
+def table_console() -> Console:
+    """A console for tables: the terminal's width, or 200 columns when output is piped."""
+    probe = Console()
+    return probe if probe.is_terminal else Console(width=200)
 
 
 def fmt(value: Any, spec: str) -> str:
