@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import apsw
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.rosbag1 import ReaderError as ReaderError1
@@ -51,6 +52,8 @@ _CORRUPT = (
     SerdeError,
     struct.error,
     sqlite3.Error,
+    apsw.Error,  # rosbags reads sqlite3 bags through apsw
+    OverflowError,
     EOFError,
     UnicodeDecodeError,
     KeyError,

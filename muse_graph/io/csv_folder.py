@@ -150,11 +150,14 @@ class _Table:
                 self.t_ns = np.loadtxt(
                     path, delimiter=",", skiprows=1, usecols=0, dtype=np.int64, ndmin=1
                 )
-                self.values: F64 = np.loadtxt(
-                    path, delimiter=",", skiprows=1, usecols=range(1, k), dtype=np.float64, ndmin=2
-                ).reshape(-1, k - 1)
+                # All columns (not usecols), so that a row of the wrong length is an error.
+                table = np.loadtxt(path, delimiter=",", skiprows=1, dtype=np.float64, ndmin=2)
+            if table.size and table.shape[1] != k:
+                raise DataError(f"{path}: rows have {table.shape[1]} values, the header {k} names")
+            self.values: F64 = table.reshape(-1, k)[:, 1:]
         except ValueError as exc:
-            raise DataError(f"{path}: {exc}") from None
+            # numpy appends advice about its own API after a ';' that means nothing to users
+            raise DataError(f"{path}: {str(exc).split('; use')[0]}") from None
         self._index = {c: i - 1 for i, c in enumerate(self.columns) if i}
 
     def has(self, name: str) -> bool:
