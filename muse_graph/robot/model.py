@@ -9,9 +9,7 @@ One pinocchio ``Data`` is reused by all calls, so a RobotModel is not thread-saf
 
 from __future__ import annotations
 
-import itertools
-import math
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -21,8 +19,8 @@ from numpy.typing import ArrayLike, NDArray
 from muse_graph.errors import RobotError
 from muse_graph.geometry import pose7_to_matrix
 from muse_graph.robot.chain import SerialChain
-from muse_graph.robot.ik import HipKneeLeg
 from muse_graph.robot.joint_map import JointMap
+from muse_graph.robot.leg_solver import LegSolver
 
 F64 = NDArray[np.float64]
 
@@ -81,8 +79,12 @@ class RobotModel:
                 "base as its root link, without a floating or other joint above the legs"
             )
         self._chains = {leg: SerialChain.from_model(model, self._fid[leg]) for leg in self.legs}
-        self._hipknee = {leg: HipKneeLeg.from_chain(self._chains[leg]) for leg in self.legs}
-        self._leg_iq = {leg: list(self.leg_q_indices(leg)) for leg in self.legs}
+        self._solvers = {
+            leg: LegSolver(
+                leg, model, self._data, self._fid[leg], self._leg_jids[leg], self._chains[leg]
+            )
+            for leg in self.legs
+        }
         self._q0 = np.asarray(pin.neutral(model), dtype=float)
         self._leg_iv = {
             leg: np.array(
@@ -274,49 +276,21 @@ class RobotModel:
         """Configuration q (nq,) that puts ``leg``'s foot at p_foot_b (3,) in the base, m.
 
         Only that leg's joints change; every other entry is copied from q_init (default: the
-        neutral configuration). Levenberg-Marquardt on the leg's joints, stopping when the foot
-        is within ``tol`` m of the target. It starts from q_init (pass the previous solution
-        when tracking a trajectory: it then converges in a few steps on the same branch), then,
-        if that fails, from mid-range and a grid inside the joint limits. With
-        ``respect_limits``, a solution outside the URDF limits is rejected and the next start
-        is tried.
+        neutral configuration). The foot ends within ``tol`` m of the target, checked by
+        pinocchio's forward kinematics. A hip-x / thigh-y / knee-y leg (aliengo) is solved in
+        closed form, taking the branch nearest q_init (pass the previous solution when tracking
+        a trajectory); other legs use Levenberg-Marquardt from q_init, then from mid-range and
+        a grid inside the joint limits. With ``respect_limits``, solutions outside the URDF
+        limits are rejected.
 
         Raises RobotError when the target is out of reach (naming the residual distance).
         """
-        leg = self._leg(leg)
+        solver = self._solvers[self._leg(leg)]
         target = np.asarray(p_foot_b, dtype=float)
         if target.shape != (3,) or not np.isfinite(target).all():
             raise RobotError(f"leg_ik: p_foot_b must be a finite (3,) vector, got {target!r}")
         base = self.neutral() if q_init is None else self._q(q_init).copy()
-        iq = self._leg_iq[leg]
-        hk = self._hipknee[leg]
-        if hk is not None:  # closed form, checked against pinocchio, polished if needed
-            ref = base[iq] if q_init is not None else self._mid_range(iq)
-            sol = self._pick_branch_one(hk, target, ref, iq, respect_limits)
-            if sol is not None:
-                q = base.copy()
-                q[iq] = sol
-                q, err = self._ik_lm(leg, target, q, tol, max_iter)
-                if err <= tol and (not respect_limits or self._within_limits(q, iq)):
-                    return q
-        best_err = np.inf
-        # usually the first start converges; the grid guards against the other IK branches
-        starts = itertools.chain([base] if q_init is not None else [], self._ik_starts(leg, base))
-        for q0 in starts:
-            q, err = self._ik_lm(leg, target, q0, tol, max_iter)
-            best_err = min(best_err, err)
-            if err > tol:
-                continue
-            if not respect_limits or self._within_limits(q, iq):
-                return q
-        if best_err <= tol:
-            raise RobotError(
-                f"leg_ik: leg {leg} reaches {target.tolist()} only outside its joint limits"
-            )
-        raise RobotError(
-            f"leg_ik: leg {leg} cannot reach {target.tolist()} m in the base "
-            f"(closest {best_err:.3g} m away)"
-        )
+        return solver.solve(target, base, q_init is not None, tol, max_iter, respect_limits)
 
     def leg_ik_batch(
         self,
@@ -329,158 +303,19 @@ class RobotModel:
     ) -> F64:
         """:meth:`leg_ik` for many targets p_foot_b (N, 3) in the base, m -> q (N, nq).
 
-        q_init is (nq,) or (N, nq) (default neutral); its other joints are kept. For the
-        hip-x / thigh-y / knee-y leg the closed form runs for all N at once and is checked
-        against forward kinematics; rows that miss ``tol`` (and other leg shapes) go through
-        :meth:`leg_ik` one by one.
+        q_init is (nq,) or (N, nq) (default neutral); its other joints are kept. The closed
+        form runs for all N at once (about 3 µs per target for aliengo).
         """
-        leg = self._leg(leg)
+        solver = self._solvers[self._leg(leg)]
         target = np.asarray(p_foot_b, dtype=float)
         if target.ndim != 2 or target.shape[1] != 3 or not np.isfinite(target).all():
             raise RobotError(f"leg_ik_batch: p_foot_b must be finite (N, 3), got {target.shape}")
         n = target.shape[0]
-        if q_init is None:
-            q = np.tile(self.neutral(), (n, 1))
-        else:
-            q = np.array(np.broadcast_to(np.asarray(q_init, dtype=float), (n, self.nq)))
-        iq = list(self.leg_q_indices(leg))
-        todo = np.ones(n, dtype=bool)
-        hk, chain = self._hipknee[leg], self._chains[leg]
-        if hk is not None and chain is not None:
-            ref = q[:, iq] if q_init is not None else np.tile(self._mid_range(iq), (n, 1))
-            sol, ok = self._pick_branch(hk, target, ref, iq, respect_limits)
-            q[np.ix_(np.flatnonzero(ok), np.asarray(iq))] = sol[ok]
-            p, _ = chain.evaluate(q, self.nv)
-            todo = ~ok | (np.linalg.norm(p - target, axis=1) > tol)
-        for i in np.flatnonzero(todo):
-            q[i] = self.leg_ik(
-                leg,
-                target[i],
-                None if q_init is None else q[i],
-                tol=tol,
-                respect_limits=respect_limits,
-            )
-        return q
-
-    def _mid_range(self, iq: list[int]) -> F64:
-        lo, hi = self.lower_limits[iq], self.upper_limits[iq]
-        finite = np.isfinite(lo) & np.isfinite(hi) & (hi - lo < 1e3)
-        return np.where(finite, 0.5 * (lo + hi), 0.0)
-
-    def _pick_branch_one(
-        self, hk: HipKneeLeg, target: F64, ref: F64, iq: list[int], respect_limits: bool
-    ) -> list[float] | None:
-        """Scalar :meth:`_pick_branch`: the closed-form branch nearest ``ref`` (3,), or None."""
-        lo = self.model.lowerPositionLimit
-        hi = self.model.upperPositionLimit
-        bounds = [(float(lo[i]) - 1e-9, float(hi[i]) + 1e-9) for i in iq]
-        rf = [float(x) for x in ref]
-        best, best_d = None, math.inf
-        for sol in hk.branches_one(target):
-            cand, inside = [], True
-            for a, (lo_j, hi_j), r_j in zip(sol, bounds, rf, strict=True):
-                # the 2*pi shift of the angle that lies within the limits, nearest the reference
-                pick, pick_d = a, math.inf
-                for s in (a, a - 2 * math.pi, a + 2 * math.pi):
-                    if lo_j <= s <= hi_j and abs(s - r_j) < pick_d:
-                        pick, pick_d = s, abs(s - r_j)
-                inside = inside and pick_d < math.inf
-                cand.append(pick)
-            if respect_limits and not inside:
-                continue
-            d = sum((c - r) ** 2 for c, r in zip(cand, rf, strict=True))
-            if d < best_d:
-                best, best_d = cand, d
-        return best
-
-    def _pick_branch(
-        self, hk: HipKneeLeg, target: F64, ref: F64, iq: list[int], respect_limits: bool
-    ) -> tuple[F64, NDArray[np.bool_]]:
-        """Closed-form branch (N, 3) nearest ``ref`` (N, 3), within limits if asked; ok (N,)."""
-        sols = hk.branches(target)  # (N, 4, 3)
-        lo, hi = self.lower_limits[iq], self.upper_limits[iq]
-        cand = sols[..., None] + 2 * np.pi * np.array([-1.0, 0.0, 1.0])  # (N, 4, 3, 3)
-        with np.errstate(invalid="ignore"):
-            inlim = (cand >= lo[:, None] - 1e-9) & (cand <= hi[:, None] + 1e-9)
-            dist = np.abs(cand - ref[:, None, :, None])
-            # per joint: the 2*pi shift inside the limits (or nearest ref), then per branch
-            score = np.where(inlim, dist, dist + 1e6)
-            score = np.where(np.isnan(score), np.inf, score)
-        k = np.argmin(score, axis=-1)
-        best = np.take_along_axis(cand, k[..., None], -1)[..., 0]  # (N, 4, 3)
-        joint_ok = np.take_along_axis(inlim, k[..., None], -1)[..., 0]
-        finite = np.isfinite(best).all(-1)
-        good = finite & joint_ok.all(-1) if respect_limits else finite
-        total = np.where(good, np.sum((best - ref[:, None]) ** 2, -1), np.inf)
-        b = np.argmin(total, axis=1)
-        sel = best[np.arange(len(b)), b]
-        return sel, np.isfinite(total[np.arange(len(b)), b])
-
-    def _ik_starts(self, leg: str, base: F64) -> Iterator[F64]:
-        """Starting configurations for leg_ik: mid-range, then a 3-per-joint grid of the limits.
-
-        A 3-DoF leg has up to four IK branches (hip and knee flips); starting inside the
-        limits from several places finds the one within them. Continuous joints use angles
-        0 and ±2pi/3.
-        """
-        m = self.model
-        per_joint: list[list[list[float]]] = []
-        for j in self._leg_jids[leg]:
-            iq0, nq = int(m.idx_qs[j]), int(m.nqs[j])
-            lo, hi = self.lower_limits[iq0], self.upper_limits[iq0]
-            if nq == 2:
-                per_joint.append([[np.cos(a), np.sin(a)] for a in (0.0, 2.1, -2.1)])
-            elif nq == 1 and np.isfinite(lo) and np.isfinite(hi) and hi - lo < 1e3:
-                per_joint.append([[lo + f * (hi - lo)] for f in (0.5, 0.2, 0.8)])
-            else:
-                per_joint.append(
-                    [[0.0], [1.0], [-1.0]] if nq == 1 else [list(base[iq0 : iq0 + nq])]
-                )
-        combos = list(itertools.product(*per_joint))
-        if len(combos) > 64:  # long chains: mid-range plus a fixed sample of the grid
-            rng = np.random.default_rng(0)
-            combos = [combos[0]] + [combos[i] for i in rng.choice(len(combos), 63, replace=False)]
-        iq = list(self.leg_q_indices(leg))
-        for combo in combos:
-            q = base.copy()
-            q[iq] = [x for vals in combo for x in vals]
-            yield q
-
-    def _within_limits(self, q: F64, iq: list[int], slack: float = 1e-9) -> bool:
-        qi = q[iq]
-        return bool(
-            np.all(qi >= self.lower_limits[iq] - slack)
-            and np.all(qi <= self.upper_limits[iq] + slack)
-        )
-
-    def _ik_lm(self, leg: str, target: F64, q: F64, tol: float, max_iter: int) -> tuple[F64, float]:
-        """Levenberg-Marquardt on one leg; returns (q, final distance to target in m)."""
-        fid = self._fid[leg]
-        iv = self._leg_iv[leg]
-        model, data = self.model, self._data
-        dv = np.zeros(self.nv)
-        lam = 1e-6
-        J = pin.computeFrameJacobian(model, data, q, fid, _LWA)[:3, iv]
-        e = target - data.oMf[fid].translation
-        err = float(np.linalg.norm(e))
-        for _ in range(max_iter):
-            if err <= tol:
-                break
-            JtJ = J.T @ J
-            step = np.linalg.solve(JtJ + lam * np.eye(len(iv)), J.T @ e)
-            dv[iv] = step
-            q_new = pin.integrate(model, q, dv)
-            J_new = pin.computeFrameJacobian(model, data, q_new, fid, _LWA)[:3, iv]
-            e_new = target - data.oMf[fid].translation
-            err_new = float(np.linalg.norm(e_new))
-            if err_new < err:
-                q, J, e, err = q_new, J_new, e_new, err_new
-                lam = max(lam * 0.1, 1e-15)
-            else:
-                lam *= 10.0
-                if lam > 1e8:
-                    break
-        return np.asarray(q, dtype=float), err
+        base = self.neutral() if q_init is None else np.asarray(q_init, dtype=float)
+        if base.shape not in ((self.nq,), (n, self.nq)):
+            raise RobotError(f"leg_ik_batch: q_init must be ({self.nq},) or ({n}, {self.nq})")
+        q = np.array(np.broadcast_to(base, (n, self.nq)))
+        return solver.solve_batch(target, q, q_init is not None, tol, respect_limits)
 
     # ----------------------------------------------------------------------------- dynamics
     def rnea(

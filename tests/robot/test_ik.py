@@ -44,8 +44,8 @@ def test_initial_guess_keeps_the_branch_and_other_joints(aliengo: RobotModel) ->
 
 
 def test_all_closed_form_branches_reach_the_target(aliengo: RobotModel) -> None:
-    hk = HipKneeLeg.from_chain(aliengo._chains["FR"])
-    assert hk is not None, "aliengo legs have the hip-x / thigh-y / knee-y shape"
+    hk = aliengo._solvers["FR"].hk
+    assert isinstance(hk, HipKneeLeg), "aliengo legs have the hip-x / thigh-y / knee-y shape"
     q_true = random_configs(aliengo, 20, seed=11)
     target = np.stack([aliengo.foot_position("FR", q) for q in q_true])
     sols = hk.branches(target)
