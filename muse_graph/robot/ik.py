@@ -12,7 +12,7 @@ w = -l1 cos q2 - l2 cos(q2 + q3):
 - the law of cosines gives q3 = ±acos((u^2 + w^2 - l1^2 - l2^2) / (2 l1 l2));
 - then q2 = atan2(-u, -w) - atan2(l2 sin q3, l1 + l2 cos q3).
 
-That is four branches (foot below or above the hip line, knee bent either way). RobotModel
+That is four branches (foot below or above the hip line, knee bent either way). LegSolver
 picks the branch inside the joint limits nearest a reference and checks it against forward
 kinematics; chains of any other shape use its Levenberg-Marquardt solver instead.
 """
