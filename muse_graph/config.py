@@ -313,6 +313,130 @@ class FrontendConfig(StrictModel):
     )
 
 
+class BackendImuConfig(StrictModel):
+    """IMU noise for preintegration. Unset values come from the recording's
+    ``meta.extra["imu_noise"]``, else from the defaults named here."""
+
+    acc_noise_density: float | None = Field(
+        None, gt=0, description="accelerometer white noise, m/s²/√Hz (fallback 2e-3)"
+    )
+    gyro_noise_density: float | None = Field(
+        None, gt=0, description="gyro white noise, rad/s/√Hz (fallback 2e-4)"
+    )
+    acc_bias_rw: float | None = Field(
+        None, gt=0, description="accelerometer bias random walk, m/s³/√Hz (fallback 1e-3)"
+    )
+    gyro_bias_rw: float | None = Field(
+        None, gt=0, description="gyro bias random walk, rad/s²/√Hz (fallback 1e-4)"
+    )
+    integration_sigma: float = Field(
+        1e-3,
+        gt=0,
+        description="preintegration position-integration noise, m/s/√Hz (much smaller values "
+        "make long IMU-only stretches numerically indeterminate)",
+    )
+    gap_s: float = Field(
+        0.05, gt=0, description="an IMU interval longer than this is a gap bridged by weak priors"
+    )
+
+
+class BackendPriorConfig(StrictModel):
+    """Priors on the first keyframe's pose, velocity and bias (all three are needed)."""
+
+    source: Literal["frontend", "groundtruth", "gravity"] = Field(
+        "frontend",
+        description="prior mean: the front end's first state, the ground truth (synthetic "
+        "evaluation), or rest at the origin levelled by gravity",
+    )
+    rot_sigma: float = Field(0.01, gt=0, description="attitude prior sigma, rad")
+    pos_sigma: float = Field(0.01, gt=0, description="position prior sigma, m")
+    vel_sigma: float = Field(0.05, gt=0, description="velocity prior sigma, m/s")
+    acc_bias_sigma: float = Field(0.1, gt=0, description="accelerometer bias prior sigma, m/s²")
+    gyro_bias_sigma: float = Field(0.01, gt=0, description="gyro bias prior sigma, rad/s")
+
+
+class BackendLegConfig(StrictModel):
+    """Leg-velocity factors from the front end's stance-leg base velocity."""
+
+    enabled: bool = Field(True, description="add one leg-velocity factor per keyframe")
+    window_s: float = Field(
+        0.02, gt=0, description="width of the averaging window centred on each keyframe, s"
+    )
+    min_sigma: float = Field(
+        0.005, ge=0, description="isotropic sigma floor added to the averaged R1, m/s"
+    )
+    slip: Literal["inflated", "drop"] = Field(
+        "inflated",
+        description="inflated: use the front end's slip-inflated R1; drop: leave slipping "
+        "samples out of the average",
+    )
+    kernel: Literal["none", "huber", "cauchy"] = Field("huber", description="robust kernel")
+    kernel_param: float = Field(1.345, gt=0, description="robust kernel width, sigmas")
+
+
+class BackendCameraConfig(StrictModel):
+    """Camera pose factors through T_b_c."""
+
+    mode: Literal["between", "absolute", "off"] = Field(
+        "between", description="between keyframes (drifting VIO), absolute (anchored), or off"
+    )
+    rot_sigma: float = Field(
+        0.005, gt=0, description="rotation sigma of one factor (between: per keyframe step), rad"
+    )
+    pos_sigma: float = Field(
+        0.005, gt=0, description="position sigma of one factor (between: per keyframe step), m"
+    )
+    use_pose_var: bool = Field(
+        True, description="absolute mode: use the camera's own pose variances when present"
+    )
+    max_gap_s: float = Field(
+        0.2, gt=0, description="no camera factor where camera samples are further apart, s"
+    )
+    kernel: Literal["none", "huber", "cauchy"] = Field("none", description="robust kernel")
+    kernel_param: float = Field(1.345, gt=0, description="robust kernel width, sigmas")
+
+
+class BackendIsam2Config(StrictModel):
+    """iSAM2 settings (also used inside the fixed-lag smoother)."""
+
+    relinearize_threshold: float = Field(
+        0.01, gt=0, description="relinearize variables whose delta exceeds this"
+    )
+    relinearize_skip: int = Field(1, ge=1, description="check relinearization every N updates")
+    factorization: Literal["cholesky", "qr"] = Field(
+        "cholesky", description="linear solver: cholesky (fast) or qr (robust when ill-conditioned)"
+    )
+
+
+class BackendConfig(StrictModel):
+    """GTSAM back end (DESIGN §5.6): keyframes, factors and smoothers."""
+
+    keyframe_period: float = Field(0.1, gt=0, description="keyframe spacing on IMU samples, s")
+    keyframes_at_contact: bool = Field(
+        False, description="also place keyframes at contact changes (touch-down / lift-off)"
+    )
+    initial_values: Literal["frontend", "imu"] = Field(
+        "frontend", description="linearization points: the front end's states, or pim.predict"
+    )
+    fixed_lag_s: float = Field(2.0, gt=0, description="fixed-lag smoother window, s")
+    batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
+    covariances: bool = Field(True, description="compute keyframe marginal covariances")
+    recover: bool = Field(
+        True, description="on an indeterminant system add weak priors and retry, with a warning"
+    )
+    imu: BackendImuConfig = Field(default_factory=BackendImuConfig, description="IMU noise")
+    prior: BackendPriorConfig = Field(
+        default_factory=BackendPriorConfig, description="first-keyframe priors"
+    )
+    leg: BackendLegConfig = Field(default_factory=BackendLegConfig, description="leg factors")
+    camera: BackendCameraConfig = Field(
+        default_factory=BackendCameraConfig, description="camera factors"
+    )
+    isam2: BackendIsam2Config = Field(
+        default_factory=BackendIsam2Config, description="iSAM2 settings"
+    )
+
+
 class Config(StrictModel):
     """A whole experiment config."""
 
@@ -328,6 +452,9 @@ class Config(StrictModel):
     outputs: OutputsConfig = Field(default_factory=OutputsConfig, description="results folder")
     frontend: FrontendConfig = Field(
         default_factory=FrontendConfig, description="MUSE filter front end"
+    )
+    backend: BackendConfig = Field(
+        default_factory=BackendConfig, description="GTSAM smoother back end"
     )
 
     @field_validator("estimators")

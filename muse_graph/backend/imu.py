@@ -1,0 +1,106 @@
+"""IMU samples in the base frame and GTSAM preintegration parameters.
+
+The samples are rotated into the base with ``T_b_imu`` before preintegration (DESIGN §3), so
+every factor and every predicted state refers to the base origin directly.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import gtsam
+import numpy as np
+from numpy.typing import NDArray
+
+from muse_graph.config import BackendImuConfig
+from muse_graph.recording import ImuStream
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.int64]
+
+# Used when neither the config nor the recording gives a density (consumer-grade MEMS IMU).
+# Much smaller bias walks make the bias chain too stiff next to the bias prior for GTSAM's
+# Cholesky ("indeterminate system" at ~1e11 information ratio).
+FALLBACK_NOISE = {
+    "acc_noise_density": 2e-3,
+    "gyro_noise_density": 2e-4,
+    "acc_bias_rw": 1e-3,
+    "gyro_bias_rw": 1e-4,
+}
+
+
+@dataclass(frozen=True, eq=False)
+class BaseImu:
+    """IMU samples moved to the base origin.
+
+    t_ns: (N,) int64 ns. acc: (N, 3) specific force at the base origin in the base frame, m/s².
+    gyro: (N, 3) base angular rate in the base frame, rad/s.
+    """
+
+    t_ns: I64
+    acc: F64
+    gyro: F64
+
+    @property
+    def dt(self) -> F64:
+        """(N-1,) sample intervals, s."""
+        return np.diff(self.t_ns).astype(np.float64) * 1e-9
+
+
+def imu_to_base(imu: ImuStream, T_b_imu: F64) -> BaseImu:
+    """Rotate IMU samples into the base: ω_b = R ω_imu and, with lever arm r,
+    f_b = R f_imu − ω̇ × r − ω × (ω × r) (ω̇ by central differences), DESIGN §3."""
+    R = np.asarray(T_b_imu, dtype=float)[:3, :3]
+    r = np.asarray(T_b_imu, dtype=float)[:3, 3]
+    gyro = imu.gyro @ R.T
+    acc = imu.acc @ R.T
+    if np.any(r != 0.0) and len(imu) > 1:
+        wdot = np.gradient(gyro, imu.t_s, axis=0)
+        acc = acc - np.cross(wdot, r) - np.cross(gyro, np.cross(gyro, r))
+    return BaseImu(imu.t_ns.copy(), acc, gyro)
+
+
+def imu_noise(cfg: BackendImuConfig, extra: dict[str, Any]) -> dict[str, float]:
+    """Noise densities (SI, per √Hz): config value, else the recording's ``imu_noise`` entry when
+    positive (noise-off recordings store zeros), else :data:`FALLBACK_NOISE`."""
+    rec_noise = extra.get("imu_noise") or {}
+    out: dict[str, float] = {}
+    for name, fallback in FALLBACK_NOISE.items():
+        value = getattr(cfg, name)
+        if value is None:
+            rv = rec_noise.get(name) if isinstance(rec_noise, dict) else None
+            value = float(rv) if rv is not None and float(rv) > 0 else fallback
+        out[name] = float(value)
+    return out
+
+
+def preintegration_params(
+    noise: dict[str, float], gravity: float, integration_sigma: float
+) -> gtsam.PreintegrationCombinedParams:
+    """Combined-IMU parameters with gravity (0, 0, −g) in the world and continuous-time
+    covariances σ² I from the densities (GTSAM divides white noise by dt itself)."""
+    p = gtsam.PreintegrationCombinedParams.MakeSharedU(float(gravity))
+    eye = np.eye(3)
+    p.setAccelerometerCovariance(noise["acc_noise_density"] ** 2 * eye)
+    p.setGyroscopeCovariance(noise["gyro_noise_density"] ** 2 * eye)
+    p.setBiasAccCovariance(noise["acc_bias_rw"] ** 2 * eye)
+    p.setBiasOmegaCovariance(noise["gyro_bias_rw"] ** 2 * eye)
+    p.setIntegrationCovariance(integration_sigma**2 * eye)
+    return p
+
+
+def preintegrate(
+    params: gtsam.PreintegrationCombinedParams,
+    imu: BaseImu,
+    i0: int,
+    i1: int,
+    bias: gtsam.imuBias.ConstantBias,
+) -> gtsam.PreintegratedCombinedMeasurements:
+    """Preintegrate samples i0 .. i1−1, each held over [t_j, t_{j+1}], from keyframe sample i0
+    to keyframe sample i1 (i1 > i0)."""
+    pim = gtsam.PreintegratedCombinedMeasurements(params, bias)
+    dts = np.diff(imu.t_ns[i0 : i1 + 1]).astype(np.float64) * 1e-9
+    for j, dt in enumerate(dts):
+        pim.integrateMeasurement(imu.acc[i0 + j], imu.gyro[i0 + j], float(dt))
+    return pim

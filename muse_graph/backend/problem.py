@@ -1,0 +1,350 @@
+"""The factor graph as a sequence of per-keyframe increments (new factors and new values).
+
+Keys: X(k) Pose3 base in world, V(k) world velocity (3,) m/s, B(k) imuBias.ConstantBias
+([acc m/s², gyro rad/s], base frame). Step k holds everything that becomes known at keyframe k:
+the IMU factor from k−1 (or weak bridge factors across an IMU gap), the leg-velocity factor at k,
+the camera factor ending at k, and for k = 0 the three priors. iSAM2 and the fixed-lag smoother
+feed the steps one by one; batch LM sums them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import gtsam
+import numpy as np
+from gtsam.symbol_shorthand import B, V, X
+from numpy.typing import NDArray
+
+from factors import camera_absolute_factor, camera_between_factor, leg_velocity_factor
+from factors.noise import leg_velocity_noise
+from muse_graph.backend.errors import SmootherError
+from muse_graph.backend.imu import (
+    BaseImu,
+    imu_noise,
+    imu_to_base,
+    preintegrate,
+    preintegration_params,
+)
+from muse_graph.backend.keyframes import imu_gaps, select_keyframes
+from muse_graph.backend.measurements import LegOdometry, camera_at, leg_velocity_at
+from muse_graph.config import BackendConfig
+from muse_graph.geometry import quat_to_rot, rot_to_quat
+from muse_graph.recording import Recording
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.int64]
+
+
+@dataclass(eq=False)
+class Step:
+    """What keyframe k adds: ``factors`` and the initial ``values`` of X(k), V(k), B(k).
+    ``pim`` preintegrates keyframe k−1 -> k (None at k = 0 and across an IMU gap)."""
+
+    k: int
+    t_ns: int
+    factors: gtsam.NonlinearFactorGraph
+    values: gtsam.Values
+    pim: gtsam.PreintegratedCombinedMeasurements | None = None
+    n_custom: int = 0
+
+
+@dataclass(eq=False)
+class Problem:
+    """A smoothing problem built from one Recording (and optionally the front end's outputs).
+
+    kf_idx: (K,) IMU sample index of each keyframe; kf_t_ns: (K,) their times, ns.
+    t0_ns: time origin of the float-second timestamps given to the fixed-lag smoother.
+    """
+
+    imu: BaseImu
+    params: gtsam.PreintegrationCombinedParams
+    kf_idx: NDArray[np.intp]
+    kf_t_ns: I64
+    steps: list[Step]
+    warnings: list[str] = field(default_factory=list)
+    noise: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def t0_ns(self) -> int:
+        return int(self.kf_t_ns[0])
+
+    def time_s(self, k: int) -> float:
+        """Keyframe k's time relative to the first keyframe, s."""
+        return float(self.kf_t_ns[k] - self.kf_t_ns[0]) * 1e-9
+
+    def graph(self) -> gtsam.NonlinearFactorGraph:
+        """All factors of all steps."""
+        g = gtsam.NonlinearFactorGraph()
+        for s in self.steps:
+            g.push_back(s.factors)
+        return g
+
+    def initial(self) -> gtsam.Values:
+        """All initial values."""
+        v = gtsam.Values()
+        for s in self.steps:
+            v.insert(s.values)
+        return v
+
+    @property
+    def n_custom(self) -> int:
+        """Number of Python CustomFactors in the graph."""
+        return sum(s.n_custom for s in self.steps)
+
+    def describe_key(self, key: int) -> str:
+        """'x4 (keyframe 4 at t=0.400 s)' for a GTSAM key."""
+        sym = gtsam.Symbol(key)
+        k = int(sym.index())
+        if 0 <= k < self.kf_t_ns.size:
+            return f"{sym.string()} (keyframe {k} at t={self.time_s(k):.3f} s)"
+        return sym.string()
+
+
+def _resolve(T: Any, robot: Any, what: str) -> F64:
+    if isinstance(T, str):
+        if robot is None:
+            raise SmootherError(
+                f"{what} names URDF frame {T!r}; pass the robot model to resolve it"
+            )
+        return np.asarray(robot.resolve_transform(T), dtype=float)
+    return np.asarray(T, dtype=float).reshape(4, 4)
+
+
+def _nearest(t: I64, t_query: I64) -> NDArray[np.intp]:
+    hi = np.clip(np.searchsorted(t, t_query), 1, t.size - 1)
+    return np.where(t_query - t[hi - 1] <= t[hi] - t_query, hi - 1, hi)
+
+
+def _nav(R: F64, p: F64, v: F64) -> gtsam.NavState:
+    return gtsam.NavState(gtsam.Rot3(R), np.asarray(p, float), np.asarray(v, float))
+
+
+def _prior_state(
+    rec: Recording, front: Any, imu: BaseImu, source: str, warnings: list[str]
+) -> tuple[gtsam.NavState, F64]:
+    """Mean of the first keyframe's state and gyro bias (3,) rad/s."""
+    t0 = imu.t_ns[:1]
+    if source == "frontend" and hasattr(front, "quat"):
+        i = int(_nearest(front.t_ns, t0)[0])
+        gb = np.asarray(getattr(front, "gyro_bias", np.zeros((i + 1, 3)))[i], float)
+        R = quat_to_rot(front.quat[i])
+        return _nav(R, front.position[i], front.velocity[i]), gb
+    if source == "groundtruth":
+        gt = rec.groundtruth
+        if gt is None or len(gt) < 2:
+            raise SmootherError("backend.prior.source=groundtruth but the recording has none")
+        g = gt.interpolate(np.clip(t0, gt.t_ns[0], gt.t_ns[-1]))
+        if g.velocity is not None:
+            vel = g.velocity[0]
+        else:
+            j = int(np.searchsorted(gt.t_ns, t0[0]))
+            j = min(max(j, 1), len(gt) - 1)
+            vel = (gt.position[j] - gt.position[j - 1]) / ((gt.t_ns[j] - gt.t_ns[j - 1]) * 1e-9)
+        return _nav(quat_to_rot(g.quat[0]), g.position[0], vel), np.zeros(3)
+    if source == "frontend":
+        warnings.append("no front-end result: prior from gravity (rest at the origin, yaw 0)")
+    # Level by the mean specific force of the first 0.1 s: f_b ≈ R_wbᵀ (0, 0, g).
+    n = max(1, int(np.searchsorted(imu.t_ns, imu.t_ns[0] + 100_000_000)))
+    f = imu.acc[:n].mean(axis=0)
+    z_b = f / np.linalg.norm(f)
+    # Smallest rotation taking the base's measured up direction to the world's z.
+    axis = np.cross(z_b, [0.0, 0.0, 1.0])
+    s, c = np.linalg.norm(axis), float(z_b[2])
+    if s < 1e-12:
+        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    else:
+        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
+        ang = np.arctan2(s, c)
+        R = np.eye(3) + np.sin(ang) * K + (1 - np.cos(ang)) * K @ K
+    return _nav(R, np.zeros(3), np.zeros(3)), np.zeros(3)
+
+
+def _values(k: int, nav: gtsam.NavState, bias: gtsam.imuBias.ConstantBias) -> gtsam.Values:
+    v = gtsam.Values()
+    v.insert(X(k), nav.pose())
+    v.insert(V(k), nav.velocity())
+    v.insert(B(k), bias)
+    return v
+
+
+def build_problem(
+    rec: Recording,
+    cfg: BackendConfig,
+    front: LegOdometry | None = None,
+    robot: Any = None,
+    priors: tuple[str, ...] = ("pose", "velocity", "bias"),
+) -> Problem:
+    """Keyframes, preintegrated IMU factors, leg and camera factors, priors and initial values.
+
+    ``front`` is the front end's result (``FilterResult``): its contact and slip decisions, leg
+    velocities, and (with ``initial_values="frontend"``) its states at the keyframes. ``robot``
+    resolves transforms given as URDF frame names. ``priors`` selects the first-keyframe priors
+    (all three by default; fewer only to study rank deficiency).
+    """
+    warnings: list[str] = []
+    T_b_imu = _resolve(rec.meta.T_b_imu, robot, "meta.T_b_imu")
+    T_b_c = _resolve(rec.meta.T_b_c, robot, "meta.T_b_c")
+    imu = imu_to_base(rec.imu, T_b_imu)
+    if len(imu.t_ns) < 2:
+        raise SmootherError("the IMU stream needs at least 2 samples")
+    noise = imu_noise(cfg.imu, rec.meta.extra)
+    params = preintegration_params(noise, rec.meta.gravity, cfg.imu.integration_sigma)
+
+    contact = None
+    if cfg.keyframes_at_contact and front is not None:
+        contact = np.asarray(front.contact)[_nearest(front.t_ns, imu.t_ns)]
+    kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, gap_s=cfg.imu.gap_s)
+    kf_t = imu.t_ns[kf]
+    gap_starts = set(imu_gaps(imu.t_ns, cfg.imu.gap_s).tolist())
+    K = kf.size
+
+    prior_nav, prior_gb = _prior_state(rec, front, imu, cfg.prior.source, warnings)
+    prior_bias = gtsam.imuBias.ConstantBias(np.zeros(3), prior_gb)
+
+    use_front_init = cfg.initial_values == "frontend" and hasattr(front, "quat")
+    if cfg.initial_values == "frontend" and not use_front_init:
+        warnings.append("no front-end result: initial values from pim.predict")
+    if use_front_init:
+        assert front is not None
+        fi = _nearest(front.t_ns, kf_t)
+        f_gb = getattr(front, "gyro_bias", None)
+
+    legs = None
+    if cfg.leg.enabled and front is not None:
+        legs = leg_velocity_at(front, kf_t, cfg.leg.window_s, cfg.leg.slip)
+    cams = None
+    if cfg.camera.mode != "off" and rec.camera is not None and len(rec.camera):
+        cams = camera_at(rec.camera, kf_t, cfg.camera.max_gap_s)
+    cam_cov = np.diag([cfg.camera.rot_sigma**2] * 3 + [cfg.camera.pos_sigma**2] * 3)
+    T_w_o: F64 | None = None
+
+    steps: list[Step] = []
+    navs: list[gtsam.NavState] = []
+    for k in range(K):
+        g = gtsam.NonlinearFactorGraph()
+        n_custom = 0
+        pim = None
+        if k == 0:
+            nav = prior_nav
+            bias = prior_bias
+            p = cfg.prior
+            if "pose" in priors:
+                sig = np.array([p.rot_sigma] * 3 + [p.pos_sigma] * 3)
+                g.push_back(
+                    gtsam.PriorFactorPose3(X(0), nav.pose(), gtsam.noiseModel.Diagonal.Sigmas(sig))
+                )
+            if "velocity" in priors:
+                g.push_back(
+                    gtsam.PriorFactorVector(
+                        V(0), nav.velocity(), gtsam.noiseModel.Isotropic.Sigma(3, p.vel_sigma)
+                    )
+                )
+            if "bias" in priors:
+                sig = np.array([p.acc_bias_sigma] * 3 + [p.gyro_bias_sigma] * 3)
+                g.push_back(
+                    gtsam.PriorFactorConstantBias(B(0), bias, gtsam.noiseModel.Diagonal.Sigmas(sig))
+                )
+        else:
+            i0, i1 = int(kf[k - 1]), int(kf[k])
+            prev = navs[-1]
+            bias = prior_bias
+            if i0 in gap_starts and i1 == i0 + 1:
+                dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
+                nav = _bridge(g, k, prev, dt, noise)
+                warnings.append(
+                    f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
+                    f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
+                    "bridged with weak constant-velocity priors"
+                )
+            else:
+                pim = preintegrate(params, imu, i0, i1, prior_bias)
+                g.push_back(
+                    gtsam.CombinedImuFactor(X(k - 1), V(k - 1), X(k), V(k), B(k - 1), B(k), pim)
+                )
+                nav = pim.predict(prev, prior_bias)
+        if use_front_init:
+            i = int(fi[k])
+            nav = _nav(quat_to_rot(front.quat[i]), front.position[i], front.velocity[i])  # type: ignore[union-attr]
+            if f_gb is not None:
+                bias = gtsam.imuBias.ConstantBias(np.zeros(3), np.asarray(f_gb[i], float))
+        navs.append(nav)
+
+        if legs is not None and np.isfinite(legs.v_b[k]).all():
+            nm = leg_velocity_noise(
+                legs.cov_b[k],
+                min_sigma=cfg.leg.min_sigma,
+                kernel=cfg.leg.kernel,
+                k=cfg.leg.kernel_param,
+            )
+            g.push_back(leg_velocity_factor(X(k), V(k), legs.v_b[k], nm))
+            n_custom += 1
+        if cams is not None and cams.valid[k]:
+            kern, kp = cfg.camera.kernel, cfg.camera.kernel_param
+            if cfg.camera.mode == "between" and k > 0 and cams.valid[k - 1]:
+                g.push_back(
+                    camera_between_factor(
+                        X(k - 1), X(k), cams.T_oc[k - 1], cams.T_oc[k], T_b_c, cam_cov, kern, kp
+                    )
+                )
+            elif cfg.camera.mode == "absolute":
+                if T_w_o is None:
+                    T_w_o = nav.pose().matrix() @ T_b_c @ np.linalg.inv(cams.T_oc[k])
+                cov = cam_cov
+                if cfg.camera.use_pose_var and cams.pose_var is not None:
+                    pv = cams.pose_var[k]
+                    if np.isfinite(pv).all() and (pv > 0).all():
+                        cov = np.diag(np.concatenate([pv[3:], pv[:3]]))
+                g.push_back(camera_absolute_factor(X(k), T_w_o, cams.T_oc[k], T_b_c, cov, kern, kp))
+        steps.append(Step(k, int(kf_t[k]), g, _values(k, nav, bias), pim, n_custom))
+
+    if legs is not None:
+        n_no = int((~np.isfinite(legs.v_b).all(axis=1)).sum())
+        if n_no:
+            warnings.append(f"{n_no} of {K} keyframes have no stance leg (no leg factor)")
+    if cams is not None and not cams.valid.all():
+        warnings.append(f"{int((~cams.valid).sum())} of {K} keyframes have no camera pose")
+    return Problem(imu, params, kf, kf_t, steps, warnings, noise)
+
+
+def _bridge(
+    g: gtsam.NonlinearFactorGraph, k: int, prev: gtsam.NavState, dt: float, noise: dict[str, float]
+) -> gtsam.NavState:
+    """Weak factors across an IMU gap of dt seconds: constant velocity (1 m/s² of unmodelled
+    acceleration), a rotation sigma of 0.5 rad, and the bias random walk over dt."""
+    v = prev.velocity()
+    Z = gtsam.Pose3(gtsam.Rot3(), prev.pose().rotation().unrotate(v * dt))
+    sig_pose = np.array([0.5] * 3 + [0.1 + 0.5 * dt * dt + 0.5 * dt] * 3)
+    g.push_back(
+        gtsam.BetweenFactorPose3(X(k - 1), X(k), Z, gtsam.noiseModel.Diagonal.Sigmas(sig_pose))
+    )
+    g.push_back(
+        gtsam.BetweenFactorVector(
+            V(k - 1), V(k), np.zeros(3), gtsam.noiseModel.Isotropic.Sigma(3, 0.1 + 1.0 * dt)
+        )
+    )
+    sb = np.array([noise["acc_bias_rw"]] * 3 + [noise["gyro_bias_rw"]] * 3) * np.sqrt(dt)
+    g.push_back(
+        gtsam.BetweenFactorConstantBias(
+            B(k - 1),
+            B(k),
+            gtsam.imuBias.ConstantBias(),
+            gtsam.noiseModel.Diagonal.Sigmas(sb + 1e-6),
+        )
+    )
+    pose = prev.pose().compose(Z)
+    return gtsam.NavState(pose.rotation(), pose.translation(), v)
+
+
+def predict_state(
+    step: Step, state: gtsam.NavState, bias: gtsam.imuBias.ConstantBias
+) -> gtsam.NavState:
+    """Predict keyframe ``step.k`` from the previous keyframe's state with ``bias`` (used by the
+    incremental solvers when ``initial_values="imu"``); across a gap: constant velocity."""
+    if step.pim is None:
+        return state
+    return step.pim.predict(state, bias)
+
+
+__all__ = ["Problem", "Step", "build_problem", "predict_state", "rot_to_quat"]

@@ -1,0 +1,370 @@
+"""The three smoothers behind one interface: iSAM2, batch Levenberg-Marquardt, fixed lag.
+
+Each takes a :class:`~muse_graph.backend.problem.Problem` and returns SmootherResults. An
+indeterminant linear system (GTSAM raises RuntimeError "... (Symbol: b0)") is reported with the
+keyframe time and keys; with ``recover`` weak priors are added on that keyframe's variables and
+the solve is retried, which is sound because the priors are far weaker than any measurement and
+only remove the unobservable directions; otherwise a SmootherError stops the run.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Callable
+from typing import Any
+
+import gtsam
+import numpy as np
+from gtsam.symbol_shorthand import B, V, X
+from numpy.typing import NDArray
+
+from muse_graph.backend.errors import SmootherError
+from muse_graph.backend.problem import Problem, predict_state
+from muse_graph.backend.result import (
+    KeyframeStates,
+    SmootherResult,
+    make_result,
+    states_from_values,
+)
+from muse_graph.config import BackendConfig
+
+F64 = NDArray[np.float64]
+
+_SYMBOL = re.compile(r"\(Symbol: ([a-zA-Z])(\d+)\)")
+MAX_RECOVERIES = 5
+
+
+def indeterminant_key(err: Exception) -> int | None:
+    """The GTSAM key named in an indeterminant-system error message, or None."""
+    m = _SYMBOL.search(str(err))
+    if not m:
+        return None
+    return int(gtsam.Symbol(m.group(1), int(m.group(2))).key())
+
+
+def weak_priors(k: int, values: gtsam.Values) -> gtsam.NonlinearFactorGraph:
+    """Priors on X(k), V(k), B(k) at their current values: 0.1 rad / 1 m, 1 m/s, 0.5 m/s² and
+    0.05 rad/s, far weaker than IMU, leg or camera factors yet stiff enough for Cholesky."""
+    g = gtsam.NonlinearFactorGraph()
+    if values.exists(X(k)):
+        sig = np.array([0.1] * 3 + [1.0] * 3)
+        g.push_back(
+            gtsam.PriorFactorPose3(
+                X(k), values.atPose3(X(k)), gtsam.noiseModel.Diagonal.Sigmas(sig)
+            )
+        )
+    if values.exists(V(k)):
+        g.push_back(
+            gtsam.PriorFactorVector(
+                V(k), values.atVector(V(k)), gtsam.noiseModel.Isotropic.Sigma(3, 1.0)
+            )
+        )
+    if values.exists(B(k)):
+        sig = np.array([0.5] * 3 + [0.05] * 3)
+        g.push_back(
+            gtsam.PriorFactorConstantBias(
+                B(k), values.atConstantBias(B(k)), gtsam.noiseModel.Diagonal.Sigmas(sig)
+            )
+        )
+    return g
+
+
+def _failure(problem: Problem, err: Exception, where: str) -> tuple[int | None, str]:
+    key = indeterminant_key(err)
+    if key is None:
+        return None, f"{where}: GTSAM failed: {str(err).strip().splitlines()[0]}"
+    k = int(gtsam.Symbol(key).index())
+    return k, (
+        f"{where}: indeterminant system near {problem.describe_key(key)}; keys "
+        f"x{k}, v{k}, b{k} are not constrained by the measurements"
+    )
+
+
+def _isam2_params(cfg: BackendConfig) -> gtsam.ISAM2Params:
+    p = gtsam.ISAM2Params()
+    p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
+    p.relinearizeSkip = cfg.isam2.relinearize_skip
+    p.setFactorization(cfg.isam2.factorization.upper())
+    return p
+
+
+def _guarded_update(
+    problem: Problem,
+    cfg: BackendConfig,
+    update: Callable[[gtsam.NonlinearFactorGraph, gtsam.Values], None],
+    factors: gtsam.NonlinearFactorGraph,
+    values: gtsam.Values,
+    current: Callable[[], gtsam.Values],
+    warnings: list[str],
+    where: str,
+) -> None:
+    """Run one incremental update; on an indeterminant system add weak priors and retry."""
+    try:
+        update(factors, values)
+        return
+    except RuntimeError as err:
+        k, msg = _failure(problem, err, where)
+        last_err: Exception = err
+    for _ in range(MAX_RECOVERIES):
+        if k is None or not cfg.recover:
+            raise SmootherError(msg) from None
+        warnings.append(msg + ": recovered with weak priors")
+        # The failed update kept its factors and values, so only the priors go in now, at the
+        # current estimate of keyframe k (or its initial values when there is none yet).
+        try:
+            lin = current()
+            if not lin.exists(X(k)):
+                lin = problem.steps[k].values
+        except RuntimeError:
+            lin = problem.steps[k].values
+        try:
+            update(weak_priors(k, lin), gtsam.Values())
+            return
+        except RuntimeError as err:
+            k, msg = _failure(problem, err, where)
+            last_err = err
+    raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from last_err
+
+
+def _init_values(
+    problem: Problem, cfg: BackendConfig, k: int, est: gtsam.Values | None
+) -> gtsam.Values:
+    """Initial values of step k; with initial_values="imu" predicted from the latest estimate."""
+    step = problem.steps[k]
+    if cfg.initial_values != "imu" or k == 0 or est is None or step.pim is None:
+        return step.values
+    nav = gtsam.NavState(est.atPose3(X(k - 1)), est.atVector(V(k - 1)))
+    bias = est.atConstantBias(B(k - 1))
+    pred = predict_state(step, nav, bias)
+    v = gtsam.Values()
+    v.insert(X(k), pred.pose())
+    v.insert(V(k), pred.velocity())
+    v.insert(B(k), bias)
+    return v
+
+
+def solve_isam2(
+    problem: Problem, cfg: BackendConfig, build_s: float = 0.0
+) -> tuple[SmootherResult, SmootherResult]:
+    """iSAM2, one update per keyframe. Returns (isam2: final estimate after the last update,
+    isam2_online: each keyframe as first estimated, with its covariance at that time).
+
+    A failed update leaves iSAM2's Bayes tree incomplete, so recovery rebuilds it: a fresh
+    iSAM2 gets every factor so far plus the weak priors, at the latest estimates."""
+    params = _isam2_params(cfg)
+    isam = gtsam.ISAM2(params)
+    warnings = list(problem.warnings)
+    upd: list[float] = []
+    online = gtsam.Values()
+    online_cov: dict[int, tuple[F64, F64]] = {}
+    est: gtsam.Values | None = None
+    all_factors = gtsam.NonlinearFactorGraph()
+    for k, step in enumerate(problem.steps):
+        vals = _init_values(problem, cfg, k, est)
+        t = time.perf_counter()
+        all_factors.push_back(step.factors)
+        try:
+            isam.update(step.factors, vals)
+        except RuntimeError as err:
+            lin = gtsam.Values(vals) if est is None else gtsam.Values(est)
+            if est is not None:
+                lin.insert(vals)
+            isam = _rebuild_isam2(problem, cfg, params, all_factors, lin, err, warnings, k)
+        est = isam.calculateEstimate()
+        _copy_state(online, est, k)
+        if cfg.covariances:
+            online_cov[k] = _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
+        upd.append(time.perf_counter() - t)
+    assert est is not None
+    covs = None
+    if cfg.covariances:
+        t = time.perf_counter()
+        covs = {
+            k: _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
+            for k in range(len(problem.steps))
+        }
+        upd[-1] += time.perf_counter() - t
+    final = make_result(
+        "isam2", problem, states_from_values(problem, est, covs), upd, build_s, warnings
+    )
+    on_states = states_from_values(problem, online, online_cov if cfg.covariances else None)
+    on = make_result("isam2_online", problem, on_states, upd, build_s, warnings)
+    return final, on
+
+
+def _rebuild_isam2(
+    problem: Problem,
+    cfg: BackendConfig,
+    params: gtsam.ISAM2Params,
+    all_factors: gtsam.NonlinearFactorGraph,
+    lin: gtsam.Values,
+    err: RuntimeError,
+    warnings: list[str],
+    k_now: int,
+) -> gtsam.ISAM2:
+    where = f"iSAM2 update at t={problem.time_s(k_now):.3f} s"
+    for _ in range(MAX_RECOVERIES):
+        k, msg = _failure(problem, err, where)
+        if k is None or not cfg.recover:
+            raise SmootherError(msg) from None
+        warnings.append(msg + ": recovered with weak priors")
+        all_factors.push_back(weak_priors(k, lin))
+        isam = gtsam.ISAM2(params)
+        try:
+            isam.update(all_factors, lin)
+            return isam
+        except RuntimeError as again:
+            err = again
+    k, msg = _failure(problem, err, where)
+    raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from None
+
+
+def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> SmootherResult:
+    """Levenberg-Marquardt over the whole graph, then ``gtsam.Marginals`` (which raises on an
+    indeterminant system that LM may have swallowed) for the keyframe covariances."""
+    graph = problem.graph()
+    initial = problem.initial()
+    if cfg.initial_values == "imu":
+        initial = _imu_chain(problem)
+    warnings = list(problem.warnings)
+    params = gtsam.LevenbergMarquardtParams()
+    params.setMaxIterations(cfg.batch_max_iterations)
+    params.setRelativeErrorTol(1e-8)
+    params.setAbsoluteErrorTol(1e-10)
+    t = time.perf_counter()
+    for attempt in range(MAX_RECOVERIES + 1):
+        try:
+            result = gtsam.LevenbergMarquardtOptimizer(graph, initial, params).optimize()
+            marg = gtsam.Marginals(graph, result)
+            break
+        except RuntimeError as err:
+            k, msg = _failure(problem, err, "batch LM")
+            if k is None or not cfg.recover or attempt == MAX_RECOVERIES:
+                raise SmootherError(msg) from None
+            warnings.append(msg + ": recovered with weak priors")
+            graph.push_back(weak_priors(k, initial))
+    covs = None
+    if cfg.covariances:
+        covs = {
+            k: (marg.marginalCovariance(X(k)), marg.marginalCovariance(V(k)))
+            for k in range(len(problem.steps))
+        }
+    elapsed = time.perf_counter() - t
+    return make_result(
+        "batch", problem, states_from_values(problem, result, covs), [elapsed], build_s, warnings
+    )
+
+
+def _imu_chain(problem: Problem) -> gtsam.Values:
+    """Initial values by chaining pim.predict from the first keyframe's initial state."""
+    out = gtsam.Values()
+    first = problem.steps[0].values
+    nav = gtsam.NavState(first.atPose3(X(0)), first.atVector(V(0)))
+    bias = first.atConstantBias(B(0))
+    out.insert(first)
+    for step in problem.steps[1:]:
+        nav = (
+            predict_state(step, nav, bias)
+            if step.pim is not None
+            else gtsam.NavState(step.values.atPose3(X(step.k)), step.values.atVector(V(step.k)))
+        )
+        out.insert(X(step.k), nav.pose())
+        out.insert(V(step.k), nav.velocity())
+        out.insert(B(step.k), bias)
+    return out
+
+
+def solve_fixed_lag(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> SmootherResult:
+    """IncrementalFixedLagSmoother with a window of ``cfg.fixed_lag_s`` seconds. Each keyframe's
+    reported state is its estimate just before it leaves the window (the rest: the final one)."""
+    lag = cfg.fixed_lag_s
+    smoother = gtsam.IncrementalFixedLagSmoother(lag, _isam2_params(cfg))
+    warnings = list(problem.warnings)
+    upd: list[float] = []
+    kept = gtsam.Values()
+    covs: dict[int, tuple[F64, F64]] = {}
+    n_left = 0  # keyframes 0 .. n_left-1 have left the window
+    K = len(problem.steps)
+    est: gtsam.Values | None = None
+    for k, step in enumerate(problem.steps):
+        t_now = problem.time_s(k)
+        t0 = time.perf_counter()
+        # Keyframes older than t_now - lag are marginalized by this update: record them first.
+        while n_left < k and problem.time_s(n_left) < t_now - lag:
+            _keep(smoother, kept, covs, n_left, cfg.covariances, warnings)
+            n_left += 1
+        vals = _init_values(problem, cfg, k, est)
+        stamps = {X(k): t_now, V(k): t_now, B(k): t_now}
+        _guarded_update(
+            problem, cfg, _fl_update(smoother, stamps), step.factors, vals,
+            smoother.calculateEstimate, warnings, f"fixed-lag update at t={t_now:.3f} s",
+        )  # fmt: skip
+        est = smoother.calculateEstimate()
+        upd.append(time.perf_counter() - t0)
+    t0 = time.perf_counter()
+    for k in range(n_left, K):
+        _keep(smoother, kept, covs, k, cfg.covariances, warnings)
+    upd[-1] += time.perf_counter() - t0
+    states = states_from_values(problem, kept, covs if cfg.covariances else None)
+    return make_result("fixed_lag", problem, states, upd, build_s, warnings)
+
+
+def _marginals(
+    marginal: Callable[[int], F64], k: int, warnings: list[str], who: str
+) -> tuple[F64, F64]:
+    """(pose, velocity) marginal covariances of keyframe k; NaN with one warning when GTSAM finds
+    them numerically indeterminate (long IMU-only stretches) although the solve succeeded."""
+    try:
+        return marginal(X(k)), marginal(V(k))
+    except RuntimeError as err:
+        note = f"{who}: marginal covariance not computable from keyframe {k} on"
+        if not any(w.startswith(f"{who}: marginal covariance") for w in warnings):
+            warnings.append(f"{note} ({str(err).strip().splitlines()[1].strip()})")
+        return np.full((6, 6), np.nan), np.full((3, 3), np.nan)
+
+
+def _drop(_: object) -> None:
+    """Discard an update's result object (the update callbacks return nothing)."""
+
+
+def _fl_update(
+    smoother: gtsam.IncrementalFixedLagSmoother, stamps: dict[Any, float]
+) -> Callable[[gtsam.NonlinearFactorGraph, gtsam.Values], None]:
+    def update(f: gtsam.NonlinearFactorGraph, v: gtsam.Values) -> None:
+        # Recovery priors carry no new keys, so they need no timestamps.
+        none: dict[Any, float] = {}
+        smoother.update(f, v, stamps if v.size() else none)
+
+    return update
+
+
+def _copy_state(dst: gtsam.Values, src: gtsam.Values, k: int) -> None:
+    dst.insert(X(k), src.atPose3(X(k)))
+    dst.insert(V(k), src.atVector(V(k)))
+    dst.insert(B(k), src.atConstantBias(B(k)))
+
+
+def _keep(
+    smoother: gtsam.IncrementalFixedLagSmoother,
+    kept: gtsam.Values,
+    covs: dict[int, tuple[F64, F64]],
+    k: int,
+    with_cov: bool,
+    warnings: list[str],
+) -> None:
+    kept.insert(X(k), smoother.calculateEstimatePose3(X(k)))
+    kept.insert(V(k), smoother.calculateEstimateVector(V(k)))
+    kept.insert(B(k), smoother.calculateEstimateConstantBias(B(k)))
+    if with_cov:
+        covs[k] = _marginals(smoother.marginalCovariance, k, warnings, "fixed-lag")
+
+
+__all__ = [
+    "KeyframeStates",
+    "indeterminant_key",
+    "solve_batch",
+    "solve_fixed_lag",
+    "solve_isam2",
+    "weak_priors",
+]
