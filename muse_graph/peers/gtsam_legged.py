@@ -1,0 +1,341 @@
+"""GTSAM 4.3's built-in legged estimators driven from a Recording, as benchmark peers.
+
+``gtsam.LeggedInvariantEKF``, ``LeggedInvariantIEKF``, ``LeggedFixedLagSmoother`` and
+``LeggedCombinedFixedLagSmoother`` share one runtime interface (``LeggedEstimator``):
+``predict(omega, specific_force, dt)`` with one IMU sample, then ``processContacts([...])``
+with the stance feet's positions in the body frame, then ``estimate()``. Facts about that API
+this adapter relies on (checked against the GTSAM source and by the tests):
+
+- The estimated NavState is the **IMU's** pose and velocity in the world, not the body's:
+  ``predict`` takes the raw IMU-frame gyro and accelerometer, and each contact's body-frame
+  foot point is moved into the IMU frame with ``params.body_P_imu``. So we set
+  ``body_P_imu = T_b_imu``, feed raw samples, and map the estimate back to the base
+  (T_wb = T_w,imu T_b_imu^-1), as GTSAM's LeggedEstimatorExample does.
+- ``LeggedEstimatorParams()`` defaults ``body_P_imu`` to a 0.30 m / 0.15 m lever arm and
+  leaves ``preintegrationParams`` unset; both are always set here.
+- ``useFullContactInitialization`` (default on) ignores every IMU sample until all feet are
+  in contact, then re-levels roll/pitch from the foot plane and sets the height from a terrain
+  height (0 unless a height prior is on): wrong on stairs. We switch it off and start from our
+  own initial state (first ground-truth pose, else gravity alignment at rest).
+- The EKF/IEKF never estimate the IMU bias (``estimateBias`` returns ``params.imuBias``); the
+  single-bias fixed-lag smoother holds its bias under a 1e-6 prior. Only the combined
+  smoother lets the bias random-walk between contact events.
+- The smoothers create a base state at every contact event, so the event rate sets their
+  cost; their ``estimate()`` is the IMU-predicted current state (causal).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import Any, Literal
+
+import gtsam
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import Field, ValidationError
+
+from muse_graph.config import StrictModel
+from muse_graph.errors import ConfigError, RecordingError
+from muse_graph.geometry import rot_to_quat
+from muse_graph.peers.contact import contact_events
+from muse_graph.peers.initial import InitialState, initial_state
+from muse_graph.peers.inputs import default_contact, feet_in_base, reorder_legs
+from muse_graph.peers.result import PeerResult
+from muse_graph.recording import Recording
+
+F64 = NDArray[np.float64]
+BoolA = NDArray[np.bool_]
+
+Kind = Literal["ekf", "iekf", "fixed_lag", "combined_fixed_lag"]
+KINDS: tuple[str, ...] = ("ekf", "iekf", "fixed_lag", "combined_fixed_lag")
+
+# Used when the recording's meta carries no IMU noise, or noise off (zero) is recorded: the
+# filters need a non-singular process noise. Defaults are GTSAM's LeggedEstimatorExample values.
+_NOISE_DEFAULTS = {
+    "gyro_noise_density": 8e-4,
+    "acc_noise_density": 2e-2,
+    "gyro_bias_rw": 1e-4,
+    "acc_bias_rw": 5e-3,
+}
+_NOISE_FLOORS = {
+    "gyro_noise_density": 1e-4,
+    "acc_noise_density": 1e-3,
+    "gyro_bias_rw": 1e-6,
+    "acc_bias_rw": 1e-5,
+}
+
+
+class LeggedPeerConfig(StrictModel):
+    """Settings of the GTSAM legged peers. Unset noise values come from ``meta.extra["imu_noise"]``.
+
+    Noise values left at None are read from the recording's meta (the densities the simulator
+    used); without them GTSAM's example values apply. Values below a small floor are raised to
+    it so the filters keep a non-singular process noise on noise-free data.
+    """
+
+    contact_period_s: float = Field(
+        0.1,
+        ge=0,
+        description="longest gap between contact events, s (0: every IMU sample); events are "
+        "also sent at every stance change. 0.1 s is the rate of GTSAM's example data",
+    )
+    lag_s: float = Field(1.0, gt=0, description="fixed-lag smoothers: window length, s")
+    gyro_noise_density: float | None = Field(None, gt=0, description="rad/s/√Hz")
+    acc_noise_density: float | None = Field(None, gt=0, description="m/s²/√Hz")
+    gyro_bias_rw: float | None = Field(None, gt=0, description="combined smoother, rad/s²/√Hz")
+    acc_bias_rw: float | None = Field(None, gt=0, description="combined smoother, m/s³/√Hz")
+    integration_sigma: float = Field(
+        1e-3, gt=0, description="preintegration position noise, m/√s (GTSAM example value)"
+    )
+    contact_sigma: tuple[float, float, float] = Field(
+        (0.03, 0.03, 0.02), description="foot-position measurement noise x, y, z, m (example)"
+    )
+    foothold_process_sigma: float = Field(
+        1e-4, gt=0, description="random walk of a stance foot in world, m/√s (example)"
+    )
+    foothold_init_sigma: float = Field(
+        0.5, gt=0, description="prior sigma of a new foothold, m (example)"
+    )
+    terrain_height: float | None = Field(
+        None, description="if set, a height prior on every stance foot at this world z, m"
+    )
+    height_prior_sigma: float = Field(0.02, gt=0, description="sigma of that height prior, m")
+    robust_contact: bool = Field(False, description="Huber kernel on contact factors (graphs)")
+    huber_k: float = Field(2.0, gt=0, description="Huber threshold, in sigmas")
+    init_sigma_rot: float = Field(1e-3, gt=0, description="initial attitude sigma, rad")
+    init_sigma_pos: float = Field(1e-3, gt=0, description="initial position sigma, m")
+    init_sigma_vel: float = Field(1e-2, gt=0, description="initial velocity sigma, m/s")
+    f_enter: float = Field(30.0, gt=0, description="default contact: enter stance above, N")
+    f_leave: float = Field(15.0, ge=0, description="default contact: leave stance below, N")
+
+
+def make_config(**params: Any) -> LeggedPeerConfig:
+    """Validate keyword settings into a :class:`LeggedPeerConfig` (ConfigError names bad keys)."""
+    try:
+        return LeggedPeerConfig(**params)
+    except ValidationError as err:
+        e = err.errors()[0]
+        key = ".".join(str(p) for p in e["loc"])
+        if e["type"] == "extra_forbidden":
+            allowed = ", ".join(LeggedPeerConfig.model_fields)
+            raise ConfigError(f"unknown peer setting '{key}' (allowed: {allowed})") from None
+        raise ConfigError(f"bad peer setting '{key}': {e['msg']}") from None
+
+
+def _noise(cfg: LeggedPeerConfig, rec: Recording) -> dict[str, float]:
+    meta = rec.meta.extra.get("imu_noise") or {}
+    out = {}
+    for key, default in _NOISE_DEFAULTS.items():
+        v = getattr(cfg, key)
+        if v is None:
+            v = float(meta.get(key, default)) if isinstance(meta, dict) else default
+        out[key] = max(float(v), _NOISE_FLOORS[key])
+    return out
+
+
+def make_params(cfg: LeggedPeerConfig, rec: Recording, T_b_imu: F64) -> gtsam.LeggedEstimatorParams:
+    """GTSAM parameters: noise, body_P_imu = T_b_imu (4, 4), full-contact init off."""
+    n = _noise(cfg, rec)
+    pim = gtsam.PreintegrationParams.MakeSharedU(float(rec.meta.gravity))
+    pim.setGyroscopeCovariance(np.eye(3) * n["gyro_noise_density"] ** 2)
+    pim.setAccelerometerCovariance(np.eye(3) * n["acc_noise_density"] ** 2)
+    pim.setIntegrationCovariance(np.eye(3) * cfg.integration_sigma**2)
+    p = gtsam.LeggedEstimatorParams()
+    p.preintegrationParams = pim
+    p.body_P_imu = gtsam.Pose3(np.asarray(T_b_imu, dtype=float))
+    p.footholdProcessSigma = cfg.foothold_process_sigma
+    p.footholdInitSigma = cfg.foothold_init_sigma
+    p.contactCovariance = np.diag(np.square(cfg.contact_sigma))
+    p.heightPriorSigma = cfg.height_prior_sigma
+    p.useRobustContactNoise = cfg.robust_contact
+    p.robustContactHuberK = cfg.huber_k
+    p.imuBias = gtsam.imuBias.ConstantBias()
+    p.biasAccRandomWalkSigma = n["acc_bias_rw"]
+    p.biasOmegaRandomWalkSigma = n["gyro_bias_rw"]
+    p.useFullContactInitialization = False
+    p.marginalizeLeavingFoot = True
+    return p
+
+
+def _imu_navstate(init: InitialState, T_b_imu: F64, omega_b: F64) -> gtsam.NavState:
+    """The IMU's NavState at start: pose T_wb T_b_imu, velocity v_b + R_wb (ω_b × r)."""
+    R_wi = init.R_wb @ T_b_imu[:3, :3]
+    r = T_b_imu[:3, 3]
+    p_i = init.p_w + init.R_wb @ r
+    v_i = init.v_w + init.R_wb @ np.cross(omega_b, r)
+    return gtsam.NavState(gtsam.Rot3(R_wi), p_i, v_i)
+
+
+def make_estimator(
+    kind: str,
+    nav0: gtsam.NavState,
+    legs: Sequence[str],
+    cfg: LeggedPeerConfig,
+    params: gtsam.LeggedEstimatorParams,
+    init_source: str,
+) -> gtsam.LeggedEstimator:
+    """Build one GTSAM legged estimator of ``kind`` (one of KINDS) at the IMU state nav0."""
+    n_legs = len(legs)
+    rot_var = cfg.init_sigma_rot**2
+    if init_source != "groundtruth":
+        rot_var = max(rot_var, 0.05**2)  # gravity alignment: roll/pitch only to ~3 deg
+    base = np.diag([rot_var] * 3 + [cfg.init_sigma_pos**2] * 3 + [cfg.init_sigma_vel**2] * 3)
+    feet0 = np.zeros((3, n_legs))
+    names = list(legs)
+    if kind in ("ekf", "iekf"):
+        P0 = np.zeros((9 + 3 * n_legs, 9 + 3 * n_legs))
+        P0[:9, :9] = base
+        P0[9:, 9:] = np.eye(3 * n_legs) * cfg.foothold_init_sigma**2
+        cls = gtsam.LeggedInvariantEKF if kind == "ekf" else gtsam.LeggedInvariantIEKF
+        return cls(nav0, feet0, P0, params, names)
+    if kind == "fixed_lag":
+        return gtsam.LeggedFixedLagSmoother(nav0, feet0, base, params, cfg.lag_s, names)
+    if kind == "combined_fixed_lag":
+        return gtsam.LeggedCombinedFixedLagSmoother(nav0, feet0, base, params, cfg.lag_s, names)
+    raise ConfigError(f"unknown GTSAM legged peer {kind!r} (known: {', '.join(KINDS)})")
+
+
+def run_gtsam_legged(
+    rec: Recording,
+    robot: Any,
+    contact: BoolA | None = None,
+    kind: Kind = "ekf",
+    *,
+    contact_legs: Sequence[str] | None = None,
+    **params: Any,
+) -> PeerResult:
+    """Run one GTSAM legged estimator on ``rec`` with our kinematics and contact decisions.
+
+    robot: a RobotModel (foot positions in the base from ``leg_kinematics``, legs in
+    ``robot.legs`` order). contact: (N_imu, L) stance flags at the IMU samples, columns in
+    ``contact_legs`` order (default ``robot.legs``), e.g. ``FilterResult.contact`` with
+    ``contact_legs=FilterResult.legs``; None: force hysteresis on the recording's feet forces
+    (norm, or normal force when only that is logged; ``f_enter``/``f_leave``, 30/15 N).
+    kind: "ekf", "iekf", "fixed_lag" or "combined_fixed_lag". params: :class:`LeggedPeerConfig`.
+    """
+    cfg = make_config(**params)
+    t_start = time.perf_counter()
+    legs = tuple(robot.legs)
+    feet_b = feet_in_base(rec, robot)
+    if contact is None:
+        flags = default_contact(rec, legs, cfg.f_enter, cfg.f_leave)
+    else:
+        flags = reorder_legs(contact, contact_legs or legs, legs)
+    T_b_imu = rec.meta.T_b_imu
+    if isinstance(T_b_imu, str):
+        T_b_imu = robot.resolve_transform(T_b_imu)
+    prep_s = time.perf_counter() - t_start
+    return run_on_feet(rec, feet_b, flags, legs, kind, T_b_imu=T_b_imu, prep_s=prep_s, cfg=cfg)
+
+
+def run_on_feet(
+    rec: Recording,
+    feet_b: F64,
+    contact: BoolA,
+    legs: Sequence[str],
+    kind: str = "ekf",
+    *,
+    T_b_imu: F64 | None = None,
+    prep_s: float = 0.0,
+    cfg: LeggedPeerConfig | None = None,
+    **params: Any,
+) -> PeerResult:
+    """Run a GTSAM legged estimator from foot positions already on the IMU clock.
+
+    feet_b (N_imu, L, 3): foot positions in the base frame, m. contact (N_imu, L) bool.
+    legs: the L leg names in column order. T_b_imu (4, 4): defaults to ``rec.meta.T_b_imu``.
+    """
+    if kind not in KINDS:
+        raise ConfigError(f"unknown GTSAM legged peer {kind!r} (known: {', '.join(KINDS)})")
+    cfg = cfg if cfg is not None else make_config(**params)
+    T = rec.meta.T_b_imu if T_b_imu is None else T_b_imu
+    if isinstance(T, str):
+        raise RecordingError(f"T_b_imu is the URDF frame {T!r}: resolve it with the robot first")
+    T = np.asarray(T, dtype=float)
+    t_ns = rec.imu.t_ns
+    n, n_legs = t_ns.size, len(legs)
+    feet_b = np.asarray(feet_b, dtype=float)
+    contact = np.asarray(contact, dtype=bool)
+    if feet_b.shape != (n, n_legs, 3) or contact.shape != (n, n_legs):
+        raise RecordingError(
+            f"peers: feet {feet_b.shape} and contact {contact.shape} must be ({n}, {n_legs}, 3) "
+            f"and ({n}, {n_legs}) for {n} IMU samples and legs {list(legs)}"
+        )
+    if n < 2:
+        raise RecordingError("peers: need at least 2 IMU samples")
+
+    t_setup = time.perf_counter()
+    R_b_imu = T[:3, :3]
+    init = initial_state(rec, R_b_imu)
+    gyro = np.ascontiguousarray(rec.imu.gyro)
+    acc = np.ascontiguousarray(rec.imu.acc)
+    nav0 = _imu_navstate(init, T, R_b_imu @ gyro[0])
+    gparams = make_params(cfg, rec, T)
+    est = make_estimator(kind, nav0, legs, cfg, gparams, init.source)
+    if cfg.terrain_height is not None:
+        est.turnHeightPriorOn(cfg.terrain_height)
+    is_event, touchdown = contact_events(t_ns, contact, cfg.contact_period_s)
+    dts = np.diff(t_ns).astype(np.float64) * 1e-9
+    prep_s += time.perf_counter() - t_setup
+
+    pos_i = np.empty((n, 3))
+    vel_i = np.empty((n, 3))
+    R_wi = np.empty((n, 3, 3))
+    predict_s = np.zeros(n)
+    update_s = np.zeros(n)
+    clock = time.perf_counter
+    t_loop = clock()
+    try:
+        for i in range(n):
+            if i:
+                a = clock()
+                est.predict(gyro[i - 1], acc[i - 1], dts[i - 1])
+                predict_s[i] = clock() - a
+            if is_event[i]:
+                packet = []
+                for j in np.flatnonzero(contact[i]):
+                    m = gtsam.ContactMeasurement()
+                    m.foot = int(j)
+                    m.bodyPoint = feet_b[i, j]
+                    m.touchdown = bool(touchdown[i, j])
+                    packet.append(m)
+                a = clock()
+                est.processContacts(packet)
+                update_s[i] = clock() - a
+            e = est.estimate()
+            R_wi[i] = e.rotation().matrix()
+            pos_i[i] = e.x(0)
+            vel_i[i] = e.x(1)
+    except RuntimeError as exc:
+        raise RuntimeError(
+            f"GTSAM legged {kind} failed at t = {(t_ns[i] - t_ns[0]) * 1e-9:.3f} s "
+            f"(sample {i}): {exc}"
+        ) from exc
+    loop_s = clock() - t_loop
+
+    # IMU state -> base: R_wb = R_wi R_b_imu^T, p_b = p_i - R_wb r, v_b = v_i - R_wb (ω_b × r).
+    r = T[:3, 3]
+    R_wb = R_wi @ R_b_imu.T
+    omega_b = gyro @ R_b_imu.T - np.asarray(est.estimateBias().gyroscope()) @ R_b_imu.T
+    position = pos_i - R_wb @ r
+    velocity = vel_i - np.einsum("nij,nj->ni", R_wb, np.cross(omega_b, r))
+    warnings = [init.note]
+    if kind in ("ekf", "iekf", "fixed_lag"):
+        warnings.append(f"gtsam_{kind} keeps the IMU bias fixed at zero (it does not estimate it)")
+    return PeerResult(
+        name=f"gtsam_{kind}",
+        t_ns=t_ns.copy(),
+        position=position,
+        quat=rot_to_quat(R_wb),
+        velocity=velocity,
+        legs=tuple(legs),
+        contact=contact,
+        is_event=is_event,
+        predict_s=predict_s,
+        update_s=update_s,
+        prep_s=prep_s,
+        loop_s=loop_s,
+        init_source=init.source,
+        warnings=warnings,
+    )

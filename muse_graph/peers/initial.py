@@ -1,0 +1,77 @@
+"""Initial base state of a peer: the first ground-truth pose, or gravity alignment at rest."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from muse_graph.geometry import quat_slerp, quat_to_rot
+from muse_graph.recording import Recording
+
+F64 = NDArray[np.float64]
+
+GT_MAX_GAP_NS = 50_000_000  # use ground truth only if it starts within 50 ms of the IMU
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Base state at the first IMU sample.
+
+    R_wb (3, 3) base to world; p_w (3,) base origin in world, m; v_w (3,) base velocity in
+    world, m/s. source: "groundtruth" or "gravity". note: a sentence for the result's warnings.
+    """
+
+    R_wb: F64
+    p_w: F64
+    v_w: F64
+    source: str
+    note: str
+
+
+def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> InitialState:
+    """Take the ground-truth pose (and velocity) at the first IMU time when ground truth covers it.
+
+    Otherwise align with gravity: the mean specific force over the first ``window_s`` seconds,
+    rotated into the base with R_b_imu (3, 3), gives roll and pitch (the robot is assumed at
+    rest); yaw, position and velocity start at zero.
+    """
+    t0 = int(rec.imu.t_ns[0])
+    gt = rec.groundtruth
+    if gt is not None and len(gt) >= 2 and gt.t_ns[0] - GT_MAX_GAP_NS <= t0 <= gt.t_ns[-1]:
+        tc = min(max(t0, int(gt.t_ns[0])), int(gt.t_ns[-1]))
+        hi = int(np.clip(np.searchsorted(gt.t_ns, tc, side="right"), 1, len(gt) - 1))
+        lo = hi - 1
+        s = (tc - gt.t_ns[lo]) / float(gt.t_ns[hi] - gt.t_ns[lo])
+        q = quat_slerp(gt.quat[lo], gt.quat[hi], s)
+        p = (1 - s) * gt.position[lo] + s * gt.position[hi]
+        if gt.velocity is not None:
+            v = (1 - s) * gt.velocity[lo] + s * gt.velocity[hi]
+            vnote = "ground-truth velocity"
+        else:
+            v = (gt.position[hi] - gt.position[lo]) / ((gt.t_ns[hi] - gt.t_ns[lo]) * 1e-9)
+            vnote = "velocity from ground-truth positions"
+        return InitialState(
+            quat_to_rot(q),
+            np.asarray(p, float),
+            np.asarray(v, float),
+            "groundtruth",
+            f"initialised from the first ground-truth pose ({vnote})",
+        )
+    t = rec.imu.t_ns
+    sel = t <= t0 + int(window_s * 1e9)
+    f_b = R_b_imu @ rec.imu.acc[sel].mean(axis=0)
+    u = f_b / np.linalg.norm(f_b)  # world z-axis seen in the base
+    roll = np.arctan2(u[1], u[2])
+    pitch = np.arctan2(-u[0], np.hypot(u[1], u[2]))
+    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
+    R = np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+    return InitialState(
+        R,
+        np.zeros(3),
+        np.zeros(3),
+        "gravity",
+        "no ground truth at the start: initialised by gravity alignment at rest "
+        "(yaw, position and velocity zero)",
+    )

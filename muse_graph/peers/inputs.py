@@ -1,0 +1,103 @@
+"""Everything a peer needs from a Recording, resampled onto the IMU timestamps.
+
+Peers are driven sample by sample at the IMU rate, so joint angles (for the foot positions)
+and foot forces (for the default contact flags) are brought onto the IMU clock first.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from muse_graph.errors import RecordingError
+from muse_graph.peers.contact import hysteresis_contact
+from muse_graph.recording import Recording, Stream
+
+if TYPE_CHECKING:
+    from muse_graph.robot import RobotModel
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.int64]
+BoolA = NDArray[np.bool_]
+S = TypeVar("S", bound=Stream)
+
+
+def on_imu_clock(stream: S, t_ns: I64) -> S:
+    """``stream`` (joints or feet) evaluated at the IMU times ``t_ns`` (N,).
+
+    Floats are interpolated linearly, booleans hold the earlier sample. Times outside the
+    stream's span take its first or last sample (no extrapolation). A stream that already
+    shares the IMU clock is returned as is.
+    """
+    t_ns = np.asarray(t_ns, dtype=np.int64)
+    if len(stream) == len(t_ns) and np.array_equal(stream.t_ns, t_ns):
+        return stream
+    if len(stream) == 0:
+        raise RecordingError(f"{stream.name}: no samples to resample onto the IMU clock")
+    if stream._quat_fields:
+        raise RecordingError(f"{stream.name}: quaternion streams are not resampled here")
+    t_src = stream.t_ns
+    hi = np.clip(np.searchsorted(t_src, t_ns, side="right"), 1, max(len(stream) - 1, 1))
+    lo = hi - 1
+    if len(stream) == 1:
+        lo = hi = np.zeros(len(t_ns), dtype=np.intp)
+        w = np.zeros(len(t_ns))
+    else:
+        span = (t_src[hi] - t_src[lo]).astype(np.float64)
+        w = np.clip((t_ns - t_src[lo]) / span, 0.0, 1.0)
+    kw: dict[str, Any] = {"t_ns": t_ns}
+    for f in stream._array_fields():
+        v = getattr(stream, f)
+        if v is None:
+            kw[f] = None
+        elif v.dtype == np.bool_:
+            kw[f] = np.where(w.reshape(-1, *([1] * (v.ndim - 1))) >= 1.0, v[hi], v[lo])
+        else:
+            ww = w.reshape(-1, *([1] * (v.ndim - 1)))
+            kw[f] = (1.0 - ww) * v[lo] + ww * v[hi]
+    return dataclasses.replace(stream, **kw)
+
+
+def feet_in_base(rec: Recording, robot: RobotModel) -> F64:
+    """Foot positions (N_imu, L, 3) in the base frame, m, legs in ``robot.legs`` order.
+
+    Joint angles are matched to the URDF by name and interpolated onto the IMU clock, then run
+    through the robot's forward kinematics.
+    """
+    joints = on_imu_clock(rec.joints, rec.imu.t_ns)
+    jmap = robot.joint_map(rec.joints.names)
+    q_all = jmap.to_q(joints.q)
+    p, _ = robot.leg_kinematics(q_all)
+    return np.asarray(p, dtype=float)
+
+
+def default_contact(rec: Recording, legs: Sequence[str], f_enter: float, f_leave: float) -> BoolA:
+    """Stance flags (N_imu, L) by force hysteresis, legs in the order of ``legs``.
+
+    Uses the force norm when the full foot force is logged and the normal force otherwise
+    (DESIGN §5.2, the filter's default). Raises when the recording has no foot forces.
+    """
+    if rec.feet is None:
+        raise RecordingError(
+            "peers: the recording has no feet stream; pass contact flags (N, L) explicitly"
+        )
+    feet = on_imu_clock(rec.feet, rec.imu.t_ns)
+    mag = np.linalg.norm(feet.force, axis=-1) if feet.force is not None else feet.fz
+    cols = [_leg_index(rec.feet.legs, leg) for leg in legs]
+    return hysteresis_contact(mag[:, cols], f_enter, f_leave)
+
+
+def reorder_legs(contact: BoolA, have: Sequence[str], want: Sequence[str]) -> BoolA:
+    """Columns of ``contact`` (N, L) rearranged from leg order ``have`` to ``want``, by name."""
+    return np.asarray(contact, dtype=bool)[:, [_leg_index(have, leg) for leg in want]]
+
+
+def _leg_index(legs: Sequence[str], leg: str) -> int:
+    try:
+        return list(legs).index(leg)
+    except ValueError:
+        raise RecordingError(f"leg {leg!r} is not among {list(legs)}") from None
