@@ -83,7 +83,7 @@ def plot_contact_timeline(
         handles=handles,
         loc="lower left",
         bbox_to_anchor=(0.0, 1.01),
-        ncol=len(handles),
+        ncol=2,  # four entries in one row overflow a column-width figure
         frameon=False,
         handlelength=1.2,
     )
