@@ -117,6 +117,11 @@ def convert_cmd(
     """Convert a recording between ROS 1, ROS 2 (mcap/sqlite3) and CSV, written atomically."""
     if out.exists() or out.is_symlink():
         raise DataError(f"{out} already exists; refusing to overwrite it")
+    if format is None and out.suffix != ".bag":
+        raise DataError(
+            f"cannot guess the output format of {out} from its name; pass --format "
+            f"{'|'.join(FORMATS)}"
+        )
     fmt = format or guess_output_format(out)
     loaded = read_recording(inp, in_format, parse_topics(topic))
     save_recording(loaded.recording, out, fmt, storage)

@@ -29,7 +29,10 @@ def _plain(value: Any) -> Any:
 
 def meta_to_yaml(meta: Meta) -> str:
     """meta.yaml text of ``meta`` (floats in repr precision, key order kept)."""
-    return yaml.safe_dump(_plain(meta.to_dict()), sort_keys=False, allow_unicode=True)
+    try:
+        return yaml.safe_dump(_plain(meta.to_dict()), sort_keys=False, allow_unicode=True)
+    except yaml.YAMLError as exc:
+        raise DataError(f"meta cannot be written as YAML: {exc}") from None
 
 
 def meta_from_yaml(text: str, source: str, base_dir: Path | None) -> Meta:
