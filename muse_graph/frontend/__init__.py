@@ -3,6 +3,7 @@
 ``FilterPipeline(robot, config).run(recording) -> FilterResult`` (DESIGN §5.1–5.5).
 """
 
+from muse_graph.frontend.pipeline import CAMERA_OFF_WARNING, FilterPipeline
 from muse_graph.frontend.result import FilterResult
 
-__all__ = ["FilterResult"]
+__all__ = ["CAMERA_OFF_WARNING", "FilterPipeline", "FilterResult"]

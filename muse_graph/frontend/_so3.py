@@ -46,8 +46,19 @@ def exp_so3(phi):
     else:
         a = math.sin(th) / th
         b = (1.0 - math.cos(th)) / th2
-    K = skew(phi)
-    return np.eye(3) + a * K + b * (K @ K)
+    x, y, z = phi[0], phi[1], phi[2]
+    R = np.empty((3, 3))
+    # I + a S(phi) + b S(phi)^2, with S^2 = phi phi^T - |phi|^2 I
+    R[0, 0] = 1.0 + b * (x * x - th2)
+    R[1, 1] = 1.0 + b * (y * y - th2)
+    R[2, 2] = 1.0 + b * (z * z - th2)
+    R[0, 1] = b * x * y - a * z
+    R[1, 0] = b * x * y + a * z
+    R[0, 2] = b * x * z + a * y
+    R[2, 0] = b * x * z - a * y
+    R[1, 2] = b * y * z - a * x
+    R[2, 1] = b * y * z + a * x
+    return R
 
 
 @njit(cache=True)
@@ -182,7 +193,7 @@ def project_so3(M):
     """
     X = M.copy()
     for _ in range(8):
-        Xn = 0.5 * (X + inv3(X).T)
+        Xn = 0.5 * (X + inv3(X).T)  # (3, 3) elementwise, no BLAS
         d = 0.0
         for i in range(3):
             for j in range(3):
@@ -191,3 +202,67 @@ def project_so3(M):
         if d < 1e-15:
             break
     return X
+
+
+# Small products written out: numba's ``@`` on 3x3 operands goes through BLAS, whose call
+# overhead dominates at this size.
+@njit(cache=True)
+def mm3(A, B):
+    """A B for (3, 3) matrices."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[i, 0] * B[0, j] + A[i, 1] * B[1, j] + A[i, 2] * B[2, j]
+    return C
+
+
+@njit(cache=True)
+def mtm3(A, B):
+    """A^T B for (3, 3) matrices."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[0, i] * B[0, j] + A[1, i] * B[1, j] + A[2, i] * B[2, j]
+    return C
+
+
+@njit(cache=True)
+def mmt3(A, B):
+    """A B^T for (3, 3) matrices."""
+    C = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            C[i, j] = A[i, 0] * B[j, 0] + A[i, 1] * B[j, 1] + A[i, 2] * B[j, 2]
+    return C
+
+
+@njit(cache=True)
+def mv3(A, v):
+    """A v for a (3, 3) matrix and a (3,) vector."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = A[i, 0] * v[0] + A[i, 1] * v[1] + A[i, 2] * v[2]
+    return out
+
+
+@njit(cache=True)
+def mtv3(A, v):
+    """A^T v for a (3, 3) matrix and a (3,) vector."""
+    out = np.empty(3)
+    for i in range(3):
+        out[i] = A[0, i] * v[0] + A[1, i] * v[1] + A[2, i] * v[2]
+    return out
+
+
+@njit(cache=True)
+def add_outer3(M, a, b):
+    """M += a b^T for a (3, 3) matrix and (3,) vectors, in place."""
+    for i in range(3):
+        for j in range(3):
+            M[i, j] += a[i] * b[j]
+
+
+@njit(cache=True)
+def dot3(a, b):
+    """a · b for (3,) vectors."""
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]

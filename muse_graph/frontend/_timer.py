@@ -9,7 +9,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
-from llvmlite import ir
+from llvmlite import ir  # type: ignore[import-untyped]
 from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
@@ -17,9 +17,7 @@ from numba.extending import intrinsic
 _CLOCK = int(time.CLOCK_MONOTONIC)
 
 
-@intrinsic
-def monotonic_ns(typingctx: Any) -> Any:
-    """int64 nanoseconds of CLOCK_MONOTONIC (inside numba nopython code only)."""
+def _monotonic_ns(typingctx: Any) -> Any:
     sig = types.int64()
 
     def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
@@ -36,3 +34,7 @@ def monotonic_ns(typingctx: Any) -> Any:
         return builder.add(builder.mul(sec, ir.Constant(i64, 1_000_000_000)), nsec)
 
     return sig, codegen
+
+
+#: int64 nanoseconds of CLOCK_MONOTONIC, callable inside numba nopython code only.
+monotonic_ns: Any = intrinsic(_monotonic_ns)

@@ -18,9 +18,16 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from muse_graph.frontend._so3 import (
+    add_outer3,
     cross,
+    dot3,
     exp_so3,
     log_so3,
+    mm3,
+    mmt3,
+    mtm3,
+    mtv3,
+    mv3,
     project_so3,
     quat_exp,
     quat_mul,
@@ -60,17 +67,19 @@ def nlo_innovation(R, f_b, m_b, m_n):
     parallel only the v1 pair is used.
     """
     v1b = _unit(f_b)
-    v1n = np.array([0.0, 0.0, 1.0])
-    J = np.outer(v1n - R @ v1b, v1b)
+    v1n = np.zeros(3)
+    v1n[2] = 1.0
+    J = np.zeros((3, 3))
+    add_outer3(J, v1n - mv3(R, v1b), v1b)
     c_b = cross(v1b, _unit(m_b))
     c_n = cross(v1n, _unit(m_n))
-    if math.sqrt(c_b @ c_b) > 1e-6 and math.sqrt(c_n @ c_n) > 1e-6:
+    if math.sqrt(dot3(c_b, c_b)) > 1e-6 and math.sqrt(dot3(c_n, c_n)) > 1e-6:
         v3b = _unit(c_b)
         v3n = _unit(c_n)
         v4b = _unit(cross(v1b, v3b))
         v4n = _unit(cross(v1n, v3n))
-        J += np.outer(v3n - R @ v3b, v3b)
-        J += np.outer(v4n - R @ v4b, v4b)
+        add_outer3(J, v3n - mv3(R, v3b), v3b)
+        add_outer3(J, v4n - mv3(R, v4b), v4b)
     return J
 
 
@@ -83,12 +92,12 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max):
     R̂ ← proj_SO3(R̂ Exp((ω − b̂) dt) + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), σ = vex(P_a(R̂^T J)).
     """
     J = nlo_innovation(R, f_b, m_b, m_n)
-    A = R.T @ J
+    A = mtm3(R, J)
     sigma = np.empty(3)
     sigma[0] = 0.5 * (A[2, 1] - A[1, 2])
     sigma[1] = 0.5 * (A[0, 2] - A[2, 0])
     sigma[2] = 0.5 * (A[1, 0] - A[0, 1])
-    R_new = project_so3(R @ exp_so3((omega - b) * dt) + (dt * k_p) * J)
+    R_new = project_so3(mm3(R, exp_so3((omega - b) * dt)) + (dt * k_p) * J)
     b_new = b - (dt * k_p * k_i) * sigma
     for i in range(3):
         # Saturate on both sides.
@@ -101,15 +110,21 @@ def _scalar_updates(x, P, H3, y, r):
     """Sequential scalar Kalman updates of the 6-state (x, P) with rows H3 (3, 3) on δθ.
 
     y: (3,) innovation z − h(x̄) at x = 0 (the linear model's offset); r: per-row variance.
+    With a diagonal R this equals the batch update. x (6,), P (6, 6) are updated in place.
     """
+    ph = np.empty(6)
     for i in range(3):
-        h = H3[i]
-        Ph = P[:, :3] @ h  # P H^T for a row acting on the first 3 states
-        s = h @ Ph[:3] + r
-        k = Ph / s
-        x += k * (y[i] - h @ x[:3])
-        P -= np.outer(k, Ph)
-    return x, P
+        h0, h1, h2 = H3[i, 0], H3[i, 1], H3[i, 2]
+        for a in range(6):
+            ph[a] = P[a, 0] * h0 + P[a, 1] * h1 + P[a, 2] * h2  # P H^T
+        s = ph[0] * h0 + ph[1] * h1 + ph[2] * h2 + r
+        innov = y[i] - (x[0] * h0 + x[1] * h1 + x[2] * h2)
+        for a in range(6):
+            x[a] += ph[a] / s * innov
+        for a in range(6):
+            ka = ph[a] / s
+            for c in range(6):
+                P[a, c] -= ka * ph[c]
 
 
 @njit(cache=True)
@@ -145,33 +160,40 @@ def xkf_step(
     """
     u = omega - b_bar0
     R_hat = quat_to_rot(q_hat)
-    dth = log_so3(R_bar0.T @ R_hat)
+    dth = log_so3(mtm3(R_bar0, R_hat))
     db = b_hat - b_bar0
-    Ptt = exp_so3(-u * dt)
-    # δθ⁺ = Exp(−u dt) δθ − dt δb, δb⁺ = δb (first order in dt for the bias coupling).
-    Phi = np.eye(6)
-    Phi[:3, :3] = Ptt
+    A = exp_so3(-u * dt)
+    # Φ = [[A, −dt I], [0, I]]: δθ⁺ = A δθ − dt δb, δb⁺ = δb (first order in dt for the bias).
+    dth_pred = mv3(A, dth) - dt * db
+    R_pred = mm3(mm3(R_bar0, exp_so3(u * dt)), exp_so3(dth_pred))
+    Ptt, Ptb, Pbb = P[:3, :3].copy(), P[:3, 3:].copy(), P[3:, 3:].copy()
+    APtb = mm3(A, Ptb)
+    Ptt_new = mmt3(mm3(A, Ptt), A) - dt * (APtb + APtb.T) + (dt * dt) * Pbb
+    Ptb_new = APtb - dt * Pbb
+    P = np.empty((6, 6))
     for i in range(3):
-        Phi[i, 3 + i] = -dt
-    dth_pred = Ptt @ dth - dt * db
-    R_pred = R_bar0 @ exp_so3(u * dt) @ exp_so3(dth_pred)
-    P = Phi @ P @ Phi.T
+        for j in range(3):
+            P[i, j] = Ptt_new[i, j]
+            P[i, 3 + j] = Ptb_new[i, j]
+            P[3 + i, j] = Ptb_new[j, i]
+            P[3 + i, 3 + j] = Pbb[i, j]
     for i in range(3):
         P[i, i] += q_att * dt
         P[3 + i, 3 + i] += q_bias * dt
     # Re-express the prediction as an error about the new linearization point x̄1.
     x = np.empty(6)
-    x[:3] = log_so3(R_bar1.T @ R_pred)
+    x[:3] = log_so3(mtm3(R_bar1, R_pred))
     x[3:] = b_hat - b_bar1
-    ez = np.array([0.0, 0.0, 1.0])
-    hf = R_bar1.T @ ez
-    x, P = _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
+    ez = np.zeros(3)
+    ez[2] = 1.0
+    hf = mtv3(R_bar1, ez)
+    _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
     if use_m:
-        hm = R_bar1.T @ m_n
-        x, P = _scalar_updates(x, P, skew(hm), z_m - hm, r_m)
+        hm = mtv3(R_bar1, m_n)
+        _scalar_updates(x, P, skew(hm), z_m - hm, r_m)
     P = 0.5 * (P + P.T)
     q_new = quat_mul(q_bar1, quat_exp(x[:3]))
-    if q_new @ q_hat < 0.0:
+    if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < 0.0:
         q_new = -q_new  # sign continuity with the previous step
     return q_new, b_bar1 + x[3:], P
 
@@ -180,6 +202,6 @@ def xkf_step(
 def quat_continuous(R, q_prev):
     """Quaternion of R (3, 3) with the sign closest to q_prev (4,)."""
     q = rot_to_quat(R)
-    if q @ q_prev < 0.0:
+    if q[0] * q_prev[0] + dot3(q[1:], q_prev[1:]) < 0.0:
         q = -q
     return q

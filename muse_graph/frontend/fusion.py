@@ -10,6 +10,7 @@ and position (camera z3), each a 3-vector in the world with a (3, 3) covariance.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 from muse_graph.frontend._so3 import inv3
@@ -44,15 +45,31 @@ def kf_update(x, P, z, Rz, offset):
     Returns the squared Mahalanobis distance of the innovation (for diagnostics).
     """
     y = z - x[offset : offset + 3]
-    S = P[offset : offset + 3, offset : offset + 3] + Rz
+    S = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            S[i, j] = P[offset + i, offset + j] + Rz[i, j]
     Si = inv3(S)
-    PHt = P[:, offset : offset + 3].copy()  # P H^T (6, 3)
-    K = PHt @ Si
-    x += K @ y
-    P -= K @ PHt.T
+    K = np.zeros((6, 3))  # P H^T S^-1
+    for a in range(6):
+        for j in range(3):
+            for m in range(3):
+                K[a, j] += P[a, offset + m] * Si[m, j]
+    PHt = np.empty((6, 3))
+    for a in range(6):
+        for j in range(3):
+            PHt[a, j] = P[a, offset + j]
+    for a in range(6):
+        x[a] += K[a, 0] * y[0] + K[a, 1] * y[1] + K[a, 2] * y[2]
+        for c in range(6):
+            P[a, c] -= K[a, 0] * PHt[c, 0] + K[a, 1] * PHt[c, 1] + K[a, 2] * PHt[c, 2]
     for i in range(6):
         for j in range(i + 1, 6):
             m = 0.5 * (P[i, j] + P[j, i])
             P[i, j] = m
             P[j, i] = m
-    return y @ Si @ y
+    d2 = 0.0
+    for i in range(3):
+        for j in range(3):
+            d2 += y[i] * Si[i, j] * y[j]
+    return d2

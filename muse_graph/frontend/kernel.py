@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from muse_graph.frontend._so3 import cross, quat_to_rot, rot_to_quat
+from muse_graph.frontend._so3 import cross, dot3, mm3, mmt3, mtv3, mv3, quat_to_rot, rot_to_quat
 from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
 from muse_graph.frontend.fusion import kf_predict, kf_update
@@ -72,11 +72,15 @@ def run_filter(
     """
     n = dt.shape[0]
     n_legs = contact.shape[1]
-    g_w = np.array([0.0, 0.0, -params[GRAVITY]])
-    x_o = np.array([1.0, 0.0, 0.0])
+    g_w = np.zeros(3)
+    g_w[2] = -params[GRAVITY]
+    x_o = np.zeros(3)
+    x_o[0] = 1.0
     k_p, k_i, b_max = params[K_P], params[K_I], params[B_MAX]
     slip_on = params[SLIP_ON] > 0.5
     n_deb = int(params[N_DEBOUNCE])
+    cam_vel_cov = params[CAM_VEL_VAR] * np.eye(3)
+    cam_pos_cov = params[CAM_POS_VAR] * np.eye(3)
 
     R_bar = R0.copy()
     q_bar = rot_to_quat(R_bar)
@@ -99,7 +103,7 @@ def run_filter(
     counters = np.zeros(n_legs, dtype=np.int64)
     use = np.zeros(n_legs, dtype=np.bool_)
     v_legs = np.empty((n_legs, 3))
-    u_prev = R_bar @ f_b[0] + g_w
+    u_prev = mv3(R_bar, f_b[0]) + g_w
 
     for k in range(n):
         t_start = monotonic_ns()
@@ -107,19 +111,19 @@ def run_filter(
             h = dt[k]
             w_mid = 0.5 * (omega[k - 1] + omega[k])
             cam_mag = anchor >= 0 and mag_ok[k]
-            m_b = mag_b[k] if cam_mag else R_bar.T @ m_n  # self-reference without camera
+            m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
             R_new, b_new = nlo_step(R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max)
             q_new = quat_continuous(R_new, q_bar)
             fresh = cam_mag and mag_fresh[k]
-            z_f = f_b[k] / np.sqrt(f_b[k] @ f_b[k])
-            z_m = m_b / np.sqrt(m_b @ m_b)
+            z_f = f_b[k] / np.sqrt(dot3(f_b[k], f_b[k]))
+            z_m = m_b / np.sqrt(dot3(m_b, m_b))
             r_m = params[R_MAG_CAM] if fresh else params[R_MAG_SELF]
             q_hat, b_hat, P_att = xkf_step(
                 q_hat, b_hat, P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
                 z_f, z_m, m_n, True, params[R_ACC], r_m, params[Q_ATT], params[Q_BIAS],
             )  # fmt: skip
             R_bar, q_bar, b_bar = R_new, q_new, b_new
-            if q_bar @ q_hat < params[RESET_THR]:
+            if q_bar[0] * q_hat[0] + dot3(q_bar[1:], q_hat[1:]) < params[RESET_THR]:
                 q_hat = q_bar.copy()
                 b_hat = b_bar.copy()
                 P_att[:, :] = 0.0
@@ -127,7 +131,7 @@ def run_filter(
                     P_att[i, i] = params[P0_ATT]
                     P_att[3 + i, 3 + i] = params[P0_BIAS]
         R_hat = quat_to_rot(q_hat)
-        u = R_hat @ f_b[k] + g_w
+        u = mv3(R_hat, f_b[k]) + g_w
         if k > 0:
             kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY])
         u_prev = u
@@ -165,21 +169,21 @@ def run_filter(
         out_leg_cov[k] = cov_b
         if n_s > 0:
             if k == 0:
-                x[3:6] = R_hat @ v_b
+                x[3:6] = mv3(R_hat, v_b)
             else:
-                kf_update(x, P, R_hat @ v_b, R_hat @ cov_b @ R_hat.T, 3)
+                kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3)
 
         # Camera: anchored to the filter's pose at its first sample.
         if cam_ok[k]:
             if anchor < 0:
                 anchor = k
-                R_wo = R_hat @ cam_R[k].T
-                p_wo = x[0:3] - R_wo @ cam_p[k]
-                m_n = R_wo @ x_o
+                R_wo = mmt3(R_hat, cam_R[k])
+                p_wo = x[0:3] - mv3(R_wo, cam_p[k])
+                m_n = mv3(R_wo, x_o)
             if params[USE_CAM_VEL] > 0.5:
-                kf_update(x, P, R_wo @ cam_v[k], params[CAM_VEL_VAR] * np.eye(3), 3)
+                kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3)
             if params[USE_CAM_POS] > 0.5 and anchor < k:
-                kf_update(x, P, R_wo @ cam_p[k] + p_wo, params[CAM_POS_VAR] * np.eye(3), 0)
+                kf_update(x, P, mv3(R_wo, cam_p[k]) + p_wo, cam_pos_cov, 0)
 
         out_p[k] = x[0:3]
         out_v[k] = x[3:6]

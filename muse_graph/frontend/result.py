@@ -82,8 +82,30 @@ class FilterResult:
         """Sequence duration divided by ``runtime_s`` (compile time excluded)."""
         return self.duration_s / self.runtime_s if self.runtime_s > 0 else float("inf")
 
-    def to_trajectory(self) -> Trajectory:
-        """The estimate as a metrics Trajectory (positions, wxyz quaternions, world velocities)."""
+    def pose_covariance_w(self) -> F64:
+        """(N, 6, 6) covariance over the world-frame error [δp_w; δθ_w] (metrics' convention).
+
+        δθ_w = R_wb δθ_b, so the attitude block is R cov_att R^T; position and attitude are
+        estimated by separate filters, so the cross blocks are zero.
+        """
+        from muse_graph.geometry import quat_to_rot
+
+        R = quat_to_rot(self.quat)
+        cov = np.zeros((len(self), 6, 6))
+        cov[:, :3, :3] = self.cov_p
+        cov[:, 3:, 3:] = R @ self.cov_att @ np.swapaxes(R, 1, 2)
+        return cov
+
+    def to_trajectory(self, name: str = "filter") -> Trajectory:
+        """The estimate as a metrics Trajectory (world positions, wxyz R_wb, world velocities,
+        (N, 6, 6) world-frame pose covariances)."""
         from muse_graph.metrics import Trajectory
 
-        return Trajectory(self.t_ns, self.position, self.quat, velocities=self.velocity)
+        return Trajectory(
+            self.t_ns,
+            self.position,
+            self.quat,
+            velocities=self.velocity,
+            covariances=self.pose_covariance_w(),
+            name=name,
+        )

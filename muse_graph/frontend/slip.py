@@ -15,6 +15,8 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
+from muse_graph.frontend._so3 import mv3
+
 F64 = NDArray[np.float64]
 BoolA = NDArray[np.bool_]
 
@@ -26,7 +28,7 @@ def foot_speed_horizontal(v_pred_w, R_wb, v_leg_b):
     v_pred_w: (3,) predicted base velocity in world; R_wb: (3, 3); v_leg_b: (3,) the leg's
     base-velocity estimate −(J q̇ + ω × p) in base.
     """
-    vf = v_pred_w - R_wb @ v_leg_b
+    vf = v_pred_w - mv3(R_wb, v_leg_b)
     return math.sqrt(vf[0] * vf[0] + vf[1] * vf[1])
 
 
