@@ -84,6 +84,11 @@ class SimulateConfig(StrictModel):
         None, gt=0, description="length of the recording, s; default: the scenario's own length"
     )
     noise: bool = Field(True, description="false makes every sensor ideal (no noise, bias, drift)")
+    options: dict[str, Any] = Field(
+        default_factory=dict,
+        description="further simulator options by name, e.g. {slippery_start: 1.5} "
+        "(see muse_graph.simulate.option_index())",
+    )
 
 
 class DatasetConfig(StrictModel):
@@ -403,6 +408,9 @@ class BackendIsam2Config(StrictModel):
         0.01, gt=0, description="relinearize variables whose delta exceeds this"
     )
     relinearize_skip: int = Field(1, ge=1, description="check relinearization every N updates")
+    final_iterations: int = Field(
+        5, ge=0, description="extra iSAM2 passes after the last keyframe (final estimate only)"
+    )
     factorization: Literal["cholesky", "qr"] = Field(
         "cholesky", description="linear solver: cholesky (fast) or qr (robust when ill-conditioned)"
     )

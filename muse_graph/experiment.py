@@ -38,6 +38,7 @@ from muse_graph.tables import metrics_table, table_console
 if TYPE_CHECKING:
     from muse_graph.frontend import FilterResult
     from muse_graph.robot import RobotModel
+    from muse_graph.run_figures import ContactData
 
 SMOOTHER_NAMES = ("isam2", "isam2_online", "batch", "fixed_lag")
 NO_GT_WARNING = "no ground truth in the recording: no metrics were computed"
@@ -65,7 +66,9 @@ class RunResult:
     out_dir: the run folder. metrics: the metrics.json document. trajectories: name ->
     trajectory as written to TUM (each in its own world frame). aligned: name -> trajectory in
     the ground truth's frame (se3 ATE alignment; the raw trajectory without ground truth).
-    figures: written figure paths. filter: the front end's full result, if it ran.
+    bands: name -> trajectory carrying covariances, same frame (for ±3σ bands). figures:
+    written figure paths. filter: the front end's full result, if it ran. contacts: what the
+    contact timeline shows (None without the filter).
     """
 
     out_dir: Path
@@ -73,8 +76,11 @@ class RunResult:
     metrics: dict[str, Any]
     trajectories: dict[str, Trajectory]
     aligned: dict[str, Trajectory]
+    bands: dict[str, Trajectory] = field(default_factory=dict)
     figures: list[Path] = field(default_factory=list)
     filter: FilterResult | None = None
+    contacts: ContactData | None = None
+    t0_ns: int = 0
 
     @property
     def warnings(self) -> list[str]:
@@ -110,7 +116,9 @@ def load_input(cfg: Config, data: Path | None = None, config_dir: Path | None = 
         raise ConfigError("the config names no recording: set dataset.path or dataset.simulate")
     from muse_graph.simulate import simulate
 
-    return simulate(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise)
+    return simulate(
+        sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options
+    )
 
 
 def resolve_robot(cfg: Config, rec: Recording) -> tuple[RobotModel, Recording]:
@@ -308,12 +316,15 @@ def run_experiment(
     force: bool = False,
     console: Console | None = None,
     quiet: bool = False,
+    recording: Recording | None = None,
 ) -> RunResult:
     """Run one config end to end and write its results folder; see the module docstring.
 
     config: a YAML path or an already built Config. data: overrides the dataset. out: the run
     folder (default ``results/<config stem>_<YYYYmmdd-HHMMSS>``). overrides: ``key.path=value``
     strings. force: replace an existing ``out``. quiet: print neither progress nor the table.
+    recording: use this Recording instead of loading the config's dataset (e.g. one recording
+    shared by several configs); ``data`` must then be None.
     """
     console = console or table_console()
     if isinstance(config, Config):
@@ -330,7 +341,12 @@ def run_experiment(
     check_out_dir(out, force)  # fail before any work
     with _progress(cfg.outputs.progress and not quiet, console, _n_stages(cfg)) as step:
         step("loading recording")
-        rec = load_input(cfg, data, config_path.parent if config_path else None)
+        if recording is not None:
+            if data is not None:
+                raise ConfigError("give either a recording or --data, not both")
+            rec = recording
+        else:
+            rec = load_input(cfg, data, config_path.parent if config_path else None)
         robot, rec = resolve_robot(cfg, rec)
         runs, fr, warnings = run_estimators(cfg, rec, robot, step)
         step("evaluating")
@@ -342,6 +358,7 @@ def run_experiment(
         trajectories = {n: r.trajectory for n, r in runs.items()}
         step("writing results")
         figures: list[Path] = []
+        contacts = _contact_data(fr, rec)
         with atomic_run_dir(out, force) as tmp:
             write_config(tmp, resolved_config(cfg, rec.meta, data))
             (tmp / "trajectories").mkdir()
@@ -360,12 +377,14 @@ def run_experiment(
                     doc["estimators"],
                     rec.t0_ns,
                     bands,
-                    _contact_data(fr, rec),
+                    contacts,
                     cfg.outputs.formats,
                     cfg.outputs.dpi,
                 )
                 figures = [out / p.relative_to(tmp) for p in made]
-    result = RunResult(out, cfg, doc, trajectories, aligned, figures, fr)
+    result = RunResult(
+        out, cfg, doc, trajectories, aligned, bands, figures, fr, contacts, rec.t0_ns
+    )
     if not quiet:
         console.print(metrics_table(doc, title=f"{doc['sequence']} ({doc['duration_s']:.1f} s)"))
         for w in doc["warnings"]:
@@ -382,7 +401,7 @@ def _n_stages(cfg: Config) -> int:
     return 3 + int(cfg.outputs.figures) + int("camera" in est) + int(runs_filter) + len(solvers)
 
 
-def _contact_data(fr: FilterResult | None, rec: Recording) -> Any:
+def _contact_data(fr: FilterResult | None, rec: Recording) -> ContactData | None:
     if fr is None:
         return None
     from muse_graph.run_figures import ContactData

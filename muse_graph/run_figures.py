@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from muse_graph.metrics import Trajectory
@@ -68,6 +69,52 @@ def _t_rel(t_ns: NDArray[np.int64], t0_ns: int) -> F64:
     return (np.asarray(t_ns) - t0_ns).astype(np.float64) * 1e-9
 
 
+def build_run_figures(
+    trajectories: Mapping[str, Trajectory],
+    metrics: Mapping[str, Mapping[str, float | None]],
+    t0_ns: int,
+    bands: Mapping[str, Trajectory] | None = None,
+    contacts: ContactData | None = None,
+) -> dict[str, Figure]:
+    """Every figure of a run, by file stem (call inside :func:`paper_style`).
+
+    trajectories: name -> trajectory in the ground truth's frame ("groundtruth" included when
+    there is one). metrics: name -> metrics.json values (for tables and bars). t0_ns: time 0.
+    bands: name -> trajectory with covariances in the same frame (e.g. smoother keyframes),
+    drawn instead of the main trajectory in the error figure so that it gets ±3σ bands.
+    Figures: ``fig2_xyz``, ``topdown``, ``error_time`` (needs ground truth and an estimate),
+    ``contacts`` (needs contact data) and ``metric_bars`` (needs metrics).
+    """
+    figs: dict[str, Figure] = {}
+    fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
+    series = {n: (_t_rel(tr.t_ns, t0_ns), tr.positions) for n, tr in trajectories.items()}
+    plot_xyz_with_tables(fig, series, fig2_tables(metrics) if metrics else (), t0_s=0.0)
+    figs["fig2_xyz"] = fig
+
+    fig = new_figure(height_in=3.0)
+    plot_topdown(fig.add_subplot(), {n: tr.positions for n, tr in trajectories.items()})
+    figs["topdown"] = fig
+
+    gt = trajectories.get("groundtruth")
+    if gt is not None and len(gt) > 1:
+        err_fig = _error_figure(gt, {**trajectories, **(bands or {})}, t0_ns)
+        if err_fig is not None:
+            figs["error_time"] = err_fig
+    if contacts is not None:
+        figs["contacts"] = _contact_figure(contacts, t0_ns)
+    scored = {n: m for n, m in metrics.items() if m.get("ate_trans_rmse_m") is not None}
+    if scored:
+        fig = new_figure(height_in=2.2)
+        groups = {
+            "ATE [m]": {n: m.get("ate_trans_rmse_m") for n, m in scored.items()},
+            "RPE 1 m [m]": {n: m.get("rpe_trans_rmse_m") for n, m in scored.items()},
+            "RPE 1 s [m]": {n: m.get("rpe1s_trans_rmse_m") for n, m in scored.items()},
+        }
+        plot_metric_bars(fig.add_subplot(), groups, "RMSE [m]")
+        figs["metric_bars"] = fig
+    return figs
+
+
 def make_run_figures(
     folder: Path,
     trajectories: Mapping[str, Trajectory],
@@ -78,58 +125,22 @@ def make_run_figures(
     formats: Sequence[str] = ("png", "pdf"),
     dpi: int = 200,
 ) -> list[Path]:
-    """Write every figure of a run into ``folder`` (e.g. ``<run>/figures``); returns the paths.
-
-    trajectories: name -> trajectory in the ground truth's frame ("groundtruth" included when
-    there is one). metrics: name -> metrics.json values (for tables and bars). t0_ns: time 0.
-    bands: name -> trajectory with covariances in the same frame (e.g. smoother keyframes),
-    drawn instead of the main trajectory in the error figure so that it gets ±3σ bands.
-    Figures: ``fig2_xyz``, ``topdown``, ``error_time`` (needs ground truth), ``contacts`` (needs
-    contact data) and ``metric_bars`` (needs metrics).
-    """
+    """Build (see :func:`build_run_figures`) and save every figure into ``folder``; returns
+    the written paths (``<stem>.<format>``)."""
     paths: list[Path] = []
-    folder = Path(folder)
     with paper_style():
-        fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
-        series = {n: (_t_rel(tr.t_ns, t0_ns), tr.positions) for n, tr in trajectories.items()}
-        plot_xyz_with_tables(fig, series, fig2_tables(metrics) if metrics else (), t0_s=0.0)
-        paths += save_figure(fig, folder / "fig2_xyz", formats, dpi)
-
-        fig = new_figure(height_in=3.0)
-        plot_topdown(fig.add_subplot(), {n: tr.positions for n, tr in trajectories.items()})
-        paths += save_figure(fig, folder / "topdown", formats, dpi)
-
-        gt = trajectories.get("groundtruth")
-        if gt is not None and len(gt) > 1:
-            merged = {**trajectories, **(bands or {})}
-            paths += _error_figure(folder, gt, merged, t0_ns, formats, dpi)
-        if contacts is not None:
-            paths += _contact_figure(folder, contacts, t0_ns, formats, dpi)
-        scored = {n: m for n, m in metrics.items() if m.get("ate_trans_rmse_m") is not None}
-        if scored:
-            fig = new_figure(height_in=2.2)
-            groups = {
-                "ATE [m]": {n: m.get("ate_trans_rmse_m") for n, m in scored.items()},
-                "RPE 1 m [m]": {n: m.get("rpe_trans_rmse_m") for n, m in scored.items()},
-                "RPE 1 s [m]": {n: m.get("rpe1s_trans_rmse_m") for n, m in scored.items()},
-            }
-            plot_metric_bars(fig.add_subplot(), groups, "RMSE [m]")
-            paths += save_figure(fig, folder / "metric_bars", formats, dpi)
+        for stem, fig in build_run_figures(trajectories, metrics, t0_ns, bands, contacts).items():
+            paths += save_figure(fig, Path(folder) / stem, formats, dpi)
     return paths
 
 
 def _error_figure(
-    folder: Path,
-    gt: Trajectory,
-    trajectories: Mapping[str, Trajectory],
-    t0_ns: int,
-    formats: Sequence[str],
-    dpi: int,
-) -> list[Path]:
+    gt: Trajectory, trajectories: Mapping[str, Trajectory], t0_ns: int
+) -> Figure | None:
     """Position error vs time for the filter and one smoother, ±3σ where covariances exist."""
     names = [n for n in ("filter", *SMOOTHERS) if n in trajectories][:2]
     if not names:
-        return []
+        return None
     fig = new_figure(height_in=3.0)
     axes = fig.subplots(3, 1, sharex=True)
     for i, name in enumerate(names):
@@ -144,12 +155,10 @@ def _error_figure(
             sigma = np.sqrt(np.clip(diag, 0.0, None))
         plot_error_vs_time(axes, _t_rel(est_in.t_ns, t0_ns), err, sigma, name=name, index=i)
     axes[0].legend(loc="lower left", bbox_to_anchor=(0.0, 1.02), ncol=2, frameon=False)
-    return save_figure(fig, folder / "error_time", formats, dpi)
+    return fig
 
 
-def _contact_figure(
-    folder: Path, c: ContactData, t0_ns: int, formats: Sequence[str], dpi: int
-) -> list[Path]:
+def _contact_figure(c: ContactData, t0_ns: int) -> Figure:
     """Contact and slip per leg; ground-truth labels resampled to the estimator's stamps."""
     gt_slip = gt_contact = None
     if c.gt_t_ns is not None and len(c.gt_t_ns):
@@ -159,4 +168,4 @@ def _contact_figure(
     fig = new_figure(height_in=0.45 * len(c.legs) + 0.8)
     ax = fig.add_subplot()
     plot_contact_timeline(ax, _t_rel(c.t_ns, t0_ns), c.legs, c.contact, c.slip, gt_slip, gt_contact)
-    return save_figure(fig, folder / "contacts", formats, dpi)
+    return fig
