@@ -53,6 +53,10 @@ from muse_graph.run_cli import compare_cmd, run_cmd  # noqa: E402
 app.command("run")(run_cmd)
 app.command("compare")(compare_cmd)
 
+from muse_graph.simulate.cli import simulate_cmd  # noqa: E402
+
+app.command("simulate")(simulate_cmd)
+
 
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""

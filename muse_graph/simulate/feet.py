@@ -23,6 +23,7 @@ from muse_graph.simulate.trajectory import MARGIN, BaseTrajectory
 F64 = NDArray[np.float64]
 BoolA = NDArray[np.bool_]
 
+SWING_DELAY = 0.15  # fraction of a swing spent lifting before (and lowering after) moving on
 SLIP_LABEL_SPEED = 0.01  # m/s: a foot in contact sliding faster than this is labelled slipping
 
 
@@ -104,14 +105,17 @@ class LegPlan:
         p0, p1 = self.p0[i], self.p1[i]
         dur = self.t1[i] - self.t0[i]
         s = (tt - self.t0[i]) / dur
-        f, df, _ = quintic(s)
+        fz, dfz, _ = quintic(s)
+        # horizontal travel starts late and ends early: the foot is up before it moves over an edge
+        fh, dfh, _ = quintic((s - SWING_DELAY) / (1 - 2 * SWING_DELAY))
+        dfh = dfh / (1 - 2 * SWING_DELAY)
         h = self.height[i]
         sc = np.clip(s, 0, 1)
         dlift = 64.0 * 3 * sc**2 * (1 - sc) ** 2 * (1 - 2 * sc)
-        pos_sw = p0 + (p1 - p0) * f[:, None]
-        pos_sw[:, 2] += h * lift(s)
-        vel_sw = (p1 - p0) * (df / dur)[:, None]
-        vel_sw[:, 2] += h * dlift / dur
+        pos_sw = p0 + (p1 - p0) * fh[:, None]
+        pos_sw[:, 2] = p0[:, 2] + (p1[:, 2] - p0[:, 2]) * fz + h * lift(s)
+        vel_sw = (p1 - p0) * (dfh / dur)[:, None]
+        vel_sw[:, 2] = (p1[:, 2] - p0[:, 2]) * dfz / dur + h * dlift / dur
         dist, speed = self._slip(i, tt)
         d = self.slip_dir[i]
         pos_st = p0 + d * dist[:, None]

@@ -23,8 +23,8 @@ SCENARIOS: dict[str, str] = {
     "flat_trot": "30 s trot at 0.5 m/s on flat ground with three heading turns",
     "stairs_crawl": "60 s crawl at 0.12 m/s up 4 stairs (0.12 m x 0.30 m), over a landing, down 4",
     "rocks_slippery_trot": (
-        "60 s trot at 0.3 m/s over a rock field (bumps 2-8 cm) and then a slippery sheet, "
-        "where stance feet slide at 0.1-0.5 m/s"
+        "60 s trot at 0.3 m/s over a 3 m rock field (bumps 2-8 cm) from ~6 s, then a slippery "
+        "sheet from ~16 s where stance feet slide at 0.1-0.5 m/s"
     ),
     "long_trot": "10 min trot at 0.5 m/s on flat ground with random turns (benchmarks, soak tests)",
 }
@@ -78,7 +78,7 @@ def scenario_config(name: str, seed: int = 0) -> SimConfig:
                 turns=[(12.0, 0.3, 4.0), (24.0, -0.5, 5.0), (38.0, 0.4, 5.0), (50.0, -0.2, 4.0)],
                 **_TROT_MOTION,
             ),
-            terrain=TerrainConfig(rocks_start=1.3, rocks_length=7.0, slippery_start=8.3),
+            terrain=TerrainConfig(rocks_start=1.3, rocks_length=3.0, slippery_start=4.3),
         )
     if name == "long_trot":
         rng = np.random.default_rng([seed, 7])
