@@ -62,7 +62,10 @@ def read_recording(
     if not path.exists():
         raise DataError(f"recording not found: {path}")
     if fmt == "csv":
-        return read_csv_folder(path)
+        loaded = read_csv_folder(path)
+        if topics is not None and topics.explicit():
+            loaded.notes.append("the topic map applies to bags only; ignored for a CSV folder")
+        return loaded
     if fmt == "ros1" and path.suffix != ".bag":
         raise DataError(f"{path}: a ROS 1 bag must be a .bag file")
     if fmt == "ros2" and path.suffix == ".bag":
