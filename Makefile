@@ -13,7 +13,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	$(BIN)/muse-graph inspect data/standing_still
+	MPLBACKEND=Agg $(BIN)/muse-graph run configs/default.yaml --force --out results/demo
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
