@@ -21,10 +21,6 @@ from numpy.typing import ArrayLike, NDArray
 F64 = NDArray[np.float64]
 
 
-def _skew(v: F64) -> F64:
-    return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
-
-
 def leg_velocity_error(
     pose: gtsam.Pose3, vel_w: ArrayLike, v_meas_b: ArrayLike, H: list[F64] | None = None
 ) -> F64:
@@ -33,9 +29,14 @@ def leg_velocity_error(
     Rt = pose.rotation().matrix().T
     v_b = Rt @ np.asarray(vel_w, dtype=float)
     if H is not None:
-        H[0] = np.hstack([_skew(v_b), np.zeros((3, 3))])
+        # Built in place: this runs in Python at every linearization, so it is kept lean.
+        J = np.zeros((3, 6))
+        J[0, 1], J[0, 2] = -v_b[2], v_b[1]
+        J[1, 0], J[1, 2] = v_b[2], -v_b[0]
+        J[2, 0], J[2, 1] = -v_b[1], v_b[0]
+        H[0] = J
         H[1] = Rt
-    return np.asarray(v_b - np.asarray(v_meas_b, dtype=float))
+    return v_b - np.asarray(v_meas_b)
 
 
 def _error(

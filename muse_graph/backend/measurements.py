@@ -23,11 +23,16 @@ class LegOdometry(Protocol):
     leg_velocity_cov_b (N, 3, 3) (m/s)², slip-inflated; contact, slip (N, L) bool.
     """
 
-    t_ns: I64
-    leg_velocity_b: F64
-    leg_velocity_cov_b: F64
-    contact: BoolA
-    slip: BoolA
+    @property
+    def t_ns(self) -> I64: ...
+    @property
+    def leg_velocity_b(self) -> F64: ...
+    @property
+    def leg_velocity_cov_b(self) -> F64: ...
+    @property
+    def contact(self) -> BoolA: ...
+    @property
+    def slip(self) -> BoolA: ...
 
 
 @dataclass(frozen=True, eq=False)

@@ -100,9 +100,16 @@ class SmootherResult:
         if keyframes_only:
             kf = self.keyframes
             return Trajectory(
-                kf.t_ns, kf.position, kf.quat, velocities=kf.velocity, covariances=kf.cov_pose
+                kf.t_ns,
+                kf.position,
+                kf.quat,
+                velocities=kf.velocity,
+                covariances=kf.cov_pose,
+                name=self.name,
             )
-        return Trajectory(self.t_ns, self.position, self.quat, velocities=self.velocity)
+        return Trajectory(
+            self.t_ns, self.position, self.quat, velocities=self.velocity, name=self.name
+        )
 
 
 def states_from_values(

@@ -167,16 +167,29 @@ def solve_isam2(
         try:
             isam.update(step.factors, vals)
         except RuntimeError as err:
-            lin = gtsam.Values(vals) if est is None else gtsam.Values(est)
-            if est is not None:
-                lin.insert(vals)
+            try:
+                cur = isam.calculateEstimate()
+            except RuntimeError:
+                cur = gtsam.Values()
+            lin = gtsam.Values()
+            for j in range(k + 1):
+                src = cur if cur.exists(X(j)) else (vals if j == k else problem.steps[j].values)
+                _copy_state(lin, src, j)
             isam = _rebuild_isam2(problem, cfg, params, all_factors, lin, err, warnings, k)
-        est = isam.calculateEstimate()
+        # Only the newest keyframe is needed here (the next prediction and the online output).
+        est = _estimate_k(isam, k)
         _copy_state(online, est, k)
         if cfg.covariances:
             online_cov[k] = _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
         upd.append(time.perf_counter() - t)
     assert est is not None
+    # Extra relinearize-and-solve passes over the whole tree after the last keyframe: the final
+    # isam2 estimate should be the converged smoothing solution, not one GN step per update.
+    t = time.perf_counter()
+    for _ in range(cfg.isam2.final_iterations):
+        isam.update()
+    est = isam.calculateEstimate()
+    upd[-1] += time.perf_counter() - t
     covs = None
     if cfg.covariances:
         t = time.perf_counter()
@@ -337,6 +350,14 @@ def _fl_update(
         smoother.update(f, v, stamps if v.size() else none)
 
     return update
+
+
+def _estimate_k(isam: gtsam.ISAM2, k: int) -> gtsam.Values:
+    v = gtsam.Values()
+    v.insert(X(k), isam.calculateEstimatePose3(X(k)))
+    v.insert(V(k), isam.calculateEstimateVector(V(k)))
+    v.insert(B(k), isam.calculateEstimateConstantBias(B(k)))
+    return v
 
 
 def _copy_state(dst: gtsam.Values, src: gtsam.Values, k: int) -> None:
