@@ -39,7 +39,7 @@ from muse_graph.config import StrictModel
 from muse_graph.errors import ConfigError, RecordingError
 from muse_graph.geometry import rot_to_quat
 from muse_graph.peers.contact import contact_events
-from muse_graph.peers.initial import InitialState, initial_state
+from muse_graph.peers.initial import InitialState, initial_state, rest_bias
 from muse_graph.peers.inputs import default_contact, feet_in_base, reorder_legs
 from muse_graph.peers.result import PeerResult
 from muse_graph.recording import Recording
@@ -74,11 +74,18 @@ class LeggedPeerConfig(StrictModel):
     it so the filters keep a non-singular process noise on noise-free data.
     """
 
-    contact_period_s: float = Field(
-        0.1,
+    contact_period_s: float | None = Field(
+        None,
         ge=0,
         description="longest gap between contact events, s (0: every IMU sample); events are "
-        "also sent at every stance change. 0.1 s is the rate of GTSAM's example data",
+        "also sent at every stance change. Default: every sample for ekf/iekf, 0.1 s (the rate "
+        "of GTSAM's example data) for the smoothers, which add a state per event",
+    )
+    rest_bias_s: float = Field(
+        1.0,
+        ge=0,
+        description="estimate a constant IMU bias from this initial standstill, s (0: off; "
+        "skipped with a warning when the robot moves). The peers never estimate bias otherwise",
     )
     lag_s: float = Field(1.0, gt=0, description="fixed-lag smoothers: window length, s")
     gyro_noise_density: float | None = Field(None, gt=0, description="rad/s/√Hz")
@@ -134,8 +141,16 @@ def _noise(cfg: LeggedPeerConfig, rec: Recording) -> dict[str, float]:
     return out
 
 
-def make_params(cfg: LeggedPeerConfig, rec: Recording, T_b_imu: F64) -> gtsam.LeggedEstimatorParams:
-    """GTSAM parameters: noise, body_P_imu = T_b_imu (4, 4), full-contact init off."""
+def make_params(
+    cfg: LeggedPeerConfig,
+    rec: Recording,
+    T_b_imu: F64,
+    bias: tuple[F64, F64] | None = None,
+) -> gtsam.LeggedEstimatorParams:
+    """GTSAM parameters: noise, body_P_imu = T_b_imu (4, 4), full-contact init off.
+
+    bias: constant (acc (3,), gyro (3,)) IMU-frame bias to remove, or None for zero.
+    """
     n = _noise(cfg, rec)
     pim = gtsam.PreintegrationParams.MakeSharedU(float(rec.meta.gravity))
     pim.setGyroscopeCovariance(np.eye(3) * n["gyro_noise_density"] ** 2)
@@ -150,7 +165,11 @@ def make_params(cfg: LeggedPeerConfig, rec: Recording, T_b_imu: F64) -> gtsam.Le
     p.heightPriorSigma = cfg.height_prior_sigma
     p.useRobustContactNoise = cfg.robust_contact
     p.robustContactHuberK = cfg.huber_k
-    p.imuBias = gtsam.imuBias.ConstantBias()
+    p.imuBias = (
+        gtsam.imuBias.ConstantBias()
+        if bias is None
+        else gtsam.imuBias.ConstantBias(np.asarray(bias[0], float), np.asarray(bias[1], float))
+    )
     p.biasAccRandomWalkSigma = n["acc_bias_rw"]
     p.biasOmegaRandomWalkSigma = n["gyro_bias_rw"]
     p.useFullContactInitialization = False
@@ -271,11 +290,15 @@ def run_on_feet(
     gyro = np.ascontiguousarray(rec.imu.gyro)
     acc = np.ascontiguousarray(rec.imu.acc)
     nav0 = _imu_navstate(init, T, R_b_imu @ gyro[0])
-    gparams = make_params(cfg, rec, T)
+    bias = rest_bias(rec, init, R_b_imu, cfg.rest_bias_s)
+    gparams = make_params(cfg, rec, T, bias)
     est = make_estimator(kind, nav0, legs, cfg, gparams, init.source)
     if cfg.terrain_height is not None:
         est.turnHeightPriorOn(cfg.terrain_height)
-    is_event, touchdown = contact_events(t_ns, contact, cfg.contact_period_s)
+    period = cfg.contact_period_s
+    if period is None:
+        period = 0.0 if kind in ("ekf", "iekf") else 0.1
+    is_event, touchdown = contact_events(t_ns, contact, period)
     dts = np.diff(t_ns).astype(np.float64) * 1e-9
     prep_s += time.perf_counter() - t_setup
 
@@ -321,8 +344,17 @@ def run_on_feet(
     position = pos_i - R_wb @ r
     velocity = vel_i - np.einsum("nij,nj->ni", R_wb, np.cross(omega_b, r))
     warnings = [init.note]
-    if kind in ("ekf", "iekf", "fixed_lag"):
-        warnings.append(f"gtsam_{kind} keeps the IMU bias fixed at zero (it does not estimate it)")
+    fixed = kind in ("ekf", "iekf", "fixed_lag")
+    if bias is not None:
+        warnings.append(
+            f"IMU bias taken from the first {cfg.rest_bias_s:g} s at rest"
+            + (" and held fixed (gtsam_" + kind + " does not estimate it)" if fixed else "")
+        )
+    else:
+        if cfg.rest_bias_s > 0:
+            warnings.append(f"no standstill in the first {cfg.rest_bias_s:g} s: IMU bias zero")
+        if fixed:
+            warnings.append(f"gtsam_{kind} keeps the IMU bias fixed (it does not estimate it)")
     return PeerResult(
         name=f"gtsam_{kind}",
         t_ns=t_ns.copy(),

@@ -75,3 +75,42 @@ def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> Initia
         "no ground truth at the start: initialised by gravity alignment at rest "
         "(yaw, position and velocity zero)",
     )
+
+
+REST_MAX_SPEED = 0.02  # m/s: ground-truth speed below which the base counts as at rest
+REST_MAX_RATE = 0.1  # rad/s: without ground truth, largest gyro norm still counted as rest
+
+
+def rest_bias(
+    rec: Recording, init: InitialState, R_b_imu: F64, window_s: float
+) -> tuple[F64, F64] | None:
+    """Constant IMU biases (acc (3,) m/s², gyro (3,) rad/s, IMU frame) from an initial standstill.
+
+    Over the first ``window_s`` seconds: gyro bias = mean rate; accelerometer bias = mean
+    specific force minus gravity seen in the IMU at the initial attitude,
+    R_w,imu^T (0, 0, g). Returns None when the robot is not at rest then (ground-truth speed
+    above 2 cm/s, or without ground truth a rate above 0.1 rad/s) or the window is empty.
+    """
+    if window_s <= 0:
+        return None
+    t = rec.imu.t_ns
+    sel = t <= t[0] + int(window_s * 1e9)
+    if sel.sum() < 2:
+        return None
+    gt = rec.groundtruth
+    if init.source == "groundtruth" and gt is not None:
+        gsel = (gt.t_ns >= t[0]) & (gt.t_ns <= t[0] + int(window_s * 1e9))
+        if gt.velocity is not None:
+            speed = np.linalg.norm(gt.velocity[gsel], axis=1)
+        else:
+            speed = np.linalg.norm(np.diff(gt.position[gsel], axis=0), axis=1) / np.maximum(
+                np.diff(gt.t_ns[gsel]) * 1e-9, 1e-9
+            )
+        if speed.size and speed.max() > REST_MAX_SPEED:
+            return None
+    elif np.linalg.norm(rec.imu.gyro[sel], axis=1).max() > REST_MAX_RATE:
+        return None
+    R_wi = init.R_wb @ R_b_imu
+    acc_bias = rec.imu.acc[sel].mean(axis=0) - R_wi.T @ np.array([0.0, 0.0, rec.meta.gravity])
+    gyro_bias = rec.imu.gyro[sel].mean(axis=0)
+    return acc_bias, gyro_bias
