@@ -9,6 +9,8 @@ import pytest
 from evo.core import sync
 from evo.core.sync_method import SyncMethod
 from evo.core.trajectory import PoseTrajectory3D
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from metrics_helpers import (
     evo_ape,
     evo_associated_aligned,
@@ -133,3 +135,45 @@ def test_interpolated_association_matches_evo() -> None:
     assert np.array_equal(r.t_ns[~inside], np.clip(e.t_ns[~inside], ref.t_ns[0], ref.t_ns[-1])), (
         "outside the reference's span the reference must be clamped to its end pose"
     )
+
+
+@pytest.mark.parametrize(("delta", "unit"), [(10, "f"), (1.0, "m")])
+def test_rpe_pairs_from_reference_match_evo(delta: float, unit: str) -> None:
+    from evo.core import metrics as em
+
+    ref, est = CASES["smooth_noisy"]
+    r_evo, e_evo = _evo_pair("smooth_noisy", "sim3")
+    u = em.Unit.frames if unit == "f" else em.Unit.meters
+    m = em.RPE(em.PoseRelation.translation_part, delta, u, pairs_from_reference=True)
+    m.process_data((r_evo, e_evo))
+    res = rpe(ref, est, delta, unit, align="sim3", pairs_from_reference=True)
+    assert res.j.tolist() == m.delta_ids, f"{delta}{unit}: reference-chosen pairs differ"
+    assert np.abs(res.trans_m - m.error).max() < TOL, f"{delta}{unit}: RPE differs from evo"
+
+
+_TICK_NS = 7_812_500  # 2⁻⁷ s: stamps on this grid are exact in float seconds, so ties are exact
+
+
+@given(
+    st.lists(st.integers(0, 60), min_size=1, max_size=30, unique=True),
+    st.lists(st.integers(0, 60), min_size=1, max_size=30, unique=True),
+    st.integers(0, 3),
+)
+@settings(max_examples=300, deadline=None)
+def test_nearest_matching_equals_evo_including_ties(a: list[int], b: list[int], md: int) -> None:
+    """Random stamp grids with many exact ties and boundary cases (|Δt| == max_diff)."""
+    ref_t = np.array(sorted(a), dtype=np.int64) * _TICK_NS
+    est_t = np.array(sorted(b), dtype=np.int64) * _TICK_NS
+    max_diff = md / 128.0  # exact in binary, like the stamps
+    ident = np.array([1.0, 0.0, 0.0, 0.0])
+    ref = Trajectory(ref_t, np.zeros((ref_t.size, 3)), np.tile(ident, (ref_t.size, 1)))
+    est = Trajectory(est_t, np.zeros((est_t.size, 3)), np.tile(ident, (est_t.size, 1)))
+    r, e = associate(ref, est, max_diff=max_diff, min_pairs=0)
+    if len(est_t) > len(ref_t):
+        i_s, i_l = sync.matching_time_indices(ref_t / 1e9, est_t / 1e9, max_diff)
+        want_r, want_e = ref_t[i_s], est_t[i_l]
+    else:
+        i_s, i_l = sync.matching_time_indices(est_t / 1e9, ref_t / 1e9, max_diff)
+        want_r, want_e = ref_t[i_l], est_t[i_s]
+    assert r.t_ns.tolist() == want_r.tolist(), "reference side of the matches differs from evo"
+    assert e.t_ns.tolist() == want_e.tolist(), "estimate side of the matches differs from evo"
