@@ -288,9 +288,15 @@ def _imu_chain(problem: Problem) -> gtsam.Values:
     return out
 
 
-def solve_fixed_lag(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> SmootherResult:
+def solve_fixed_lag(
+    problem: Problem,
+    cfg: BackendConfig,
+    build_s: float = 0.0,
+    on_update: Callable[[int], None] | None = None,
+) -> SmootherResult:
     """IncrementalFixedLagSmoother with a window of ``cfg.fixed_lag_s`` seconds. Each keyframe's
-    reported state is its estimate just before it leaves the window (the rest: the final one)."""
+    reported state is its estimate just before it leaves the window (the rest: the final one).
+    ``on_update(k)`` is called after each update (e.g. to sample memory in a benchmark)."""
     lag = cfg.fixed_lag_s
     smoother = gtsam.IncrementalFixedLagSmoother(lag, _isam2_params(cfg))
     warnings = list(problem.warnings)
@@ -315,6 +321,8 @@ def solve_fixed_lag(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) 
         )  # fmt: skip
         est = smoother.calculateEstimate()
         upd.append(time.perf_counter() - t0)
+        if on_update is not None:
+            on_update(k)
     t0 = time.perf_counter()
     for k in range(n_left, K):
         _keep(smoother, kept, covs, k, cfg.covariances, warnings)

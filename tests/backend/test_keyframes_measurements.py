@@ -1,0 +1,95 @@
+"""Keyframe selection, per-keyframe leg/camera measurements, and the covariance conversion."""
+
+from __future__ import annotations
+
+import gtsam
+import numpy as np
+
+from muse_graph.backend import pose_cov_to_world
+from muse_graph.backend.keyframes import select_keyframes
+from muse_graph.backend.measurements import camera_at, leg_velocity_at
+from muse_graph.geometry import rot_to_rotvec, rotvec_to_rot
+from muse_graph.recording import CameraStream
+
+T_IMU = np.arange(0, 2_000_000_000, 4_000_000, dtype=np.int64)  # 2 s at 250 Hz
+
+
+def test_periodic_keyframes_every_tenth_of_a_second() -> None:
+    kf = select_keyframes(T_IMU, 0.1)
+    assert kf[0] == 0, "first sample is a keyframe"
+    np.testing.assert_array_equal(np.diff(T_IMU[kf]), 100_000_000, err_msg="0.1 s spacing")
+
+
+def test_contact_keyframes_and_spacing() -> None:
+    contact = np.zeros((T_IMU.size, 2), dtype=bool)
+    contact[37:, 0] = True  # touch-down at sample 37 (0.148 s)
+    contact[52:, 1] = True  # at 0.208 s: only 8 ms after the periodic keyframe at 0.2 s
+    kf = select_keyframes(T_IMU, 0.1, contact=contact)
+    assert 37 in kf, "touch-down far from periodic keyframes must be a keyframe"
+    assert 52 not in kf, "an event within 0.3 periods of a keyframe is dropped"
+
+
+def test_gap_forces_keyframes_on_both_sides() -> None:
+    t = np.concatenate([T_IMU[:100], T_IMU[150:]])  # 0.2 s missing after sample 99
+    kf = select_keyframes(t, 0.1, gap_s=0.05)
+    assert 99 in kf and 100 in kf, "both samples around the gap must be keyframes"
+
+
+class _Leg:
+    def __init__(self) -> None:
+        n = T_IMU.size
+        self.t_ns = T_IMU
+        self.leg_velocity_b = np.tile([1.0, 0.0, 0.0], (n, 1))
+        self.leg_velocity_b[5:8] = [2.0, 0.0, 0.0]  # slipping samples read too fast
+        self.leg_velocity_b[100:110] = np.nan  # flight phase
+        self.leg_velocity_cov_b = np.tile(np.eye(3) * 0.01, (n, 1, 1))
+        self.contact = np.ones((n, 2), dtype=bool)
+        self.slip = np.zeros((n, 2), dtype=bool)
+        self.slip[5:8, 0] = True
+
+
+def test_leg_average_window_nan_and_slip_drop() -> None:
+    leg = _Leg()
+    t_kf = T_IMU[[0, 25, 105]]
+    m = leg_velocity_at(leg, t_kf, window_s=0.02)  # ±10 ms: 3 samples at the start, 5 inside
+    assert m.n[0] == 3 and m.n[1] == 5, f"window sample counts {m.n}"
+    np.testing.assert_allclose(m.cov_b[1], np.eye(3) * 0.01 / 5, err_msg="cov of the mean")
+    assert not np.isfinite(m.v_b[2]).any() and m.n[2] == 0, "no stance in window -> no factor"
+    m2 = leg_velocity_at(leg, T_IMU[[6]], window_s=0.04, slip_mode="inflated")
+    m3 = leg_velocity_at(leg, T_IMU[[6]], window_s=0.04, slip_mode="drop")
+    assert m2.slipping[0] and m2.v_b[0, 0] > 1.0, "inflated mode keeps slipping samples"
+    assert m3.v_b[0, 0] == 1.0, "drop mode leaves slipping samples out"
+
+
+def test_camera_interpolation_and_dropout() -> None:
+    t = np.array([0, 100, 200, 900, 1000], dtype=np.int64) * 1_000_000
+    ang = np.array([0.0, 0.1, 0.2, 0.9, 1.0])
+    q = np.stack([np.cos(ang / 2), 0 * ang, 0 * ang, np.sin(ang / 2)], axis=1)
+    pos = np.stack([ang, 2 * ang, 0 * ang], axis=1)
+    z = np.zeros((5, 3))
+    cam = CameraStream(t_ns=t, position=pos, quat=q, lin_vel=z, ang_vel=z)
+    m = camera_at(cam, np.array([50, 500, 950, 1100], dtype=np.int64) * 1_000_000, max_gap_s=0.2)
+    np.testing.assert_array_equal(m.valid, [True, False, True, False], err_msg="validity")
+    np.testing.assert_allclose(m.T_oc[0][:3, 3], [0.05, 0.1, 0.0], atol=1e-12, err_msg="lerp")
+    yaw = np.arctan2(m.T_oc[2][1, 0], m.T_oc[2][0, 0])
+    assert abs(yaw - 0.95) < 1e-12, f"slerp yaw {yaw}"
+
+
+def test_pose_covariance_to_world_by_sampling() -> None:
+    """Sample ξ ~ N(0, Σ_gtsam), perturb X·Exp(ξ), measure world errors [δp, δθ_w]: their
+    covariance matches the converted one (first order, small Σ)."""
+    rng = np.random.default_rng(0)
+    R = rotvec_to_rot(np.array([0.3, -0.5, 1.1]))
+    X = gtsam.Pose3(gtsam.Rot3(R), np.array([1.0, -2.0, 0.5]))
+    A = rng.normal(size=(6, 6)) * 1e-3
+    S = A @ A.T + np.eye(6) * 1e-7
+    xi = rng.multivariate_normal(np.zeros(6), S, size=20000)
+    err = np.empty((xi.shape[0], 6))
+    for i, x in enumerate(xi):
+        Y = X.retract(x)
+        err[i, :3] = Y.translation() - X.translation()
+        err[i, 3:] = rot_to_rotvec(Y.rotation().matrix() @ R.T)
+    got = np.cov(err.T)
+    want = pose_cov_to_world(R, S)
+    scale = np.sqrt(np.outer(np.diag(want), np.diag(want)))
+    assert np.abs((got - want) / scale).max() < 0.05, "converted covariance disagrees with samples"
