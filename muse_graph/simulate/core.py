@@ -244,8 +244,8 @@ def _camera(
     v_wc = st.v + np.einsum("nij,nj->ni", st.R, np.cross(st.w_b, p_bc))
     w_w = np.einsum("nij,nj->ni", st.R, st.w_b)
     t_knots = np.arange(-MARGIN, world.config.duration + MARGIN + 1e-9, 1.0 / KNOT_RATE)
-    drift = CameraDrift(world.trajectory, t_knots, ccfg, _rng(seqs, "drift", noise))
-    p_d, R_d, v_d, w_d = drift.apply(tc, p_wc, R_wc, v_wc, w_w, p_wc[0])
+    drift = CameraDrift(world.trajectory, t_knots, ccfg, _rng(seqs, "drift", noise), p_bc)
+    p_d, R_d, v_d, w_d = drift.apply(tc, p_wc, R_wc, v_wc, w_w)
     # odometry frame o: the true camera pose at the first sample
     R_wo, p_wo = R_wc[0], p_wc[0]
     p_oc = (p_d - p_wo) @ R_wo

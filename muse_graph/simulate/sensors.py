@@ -91,14 +91,23 @@ def perturb_pose(
     return p + dp, quat_multiply(q, dq)
 
 
+def _rot_z(psi: F64) -> F64:
+    c, s = np.cos(psi), np.sin(psi)
+    Rz = np.zeros((psi.size, 3, 3))
+    Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
+    return Rz
+
+
 class CameraDrift:
     """T265-like drift of the camera's world pose, smooth so its derivative is exact.
 
-    The drifted pose is p̃ = p_a + Rz(ψ)(p − p_a) + d and R̃ = Rz(ψ) R, with p_a the camera's
-    first position. d(t) grows by ``camera_drift_fraction`` of the horizontal distance walked,
-    in a slowly wandering horizontal direction, plus ``camera_vertical_drift`` times the
-    height climbed or descended (one random sign per recording); ψ(t) drifts at
-    ``camera_yaw_drift_rate`` with a random sign. Both are degree-5 splines.
+    The reported camera position is p̃ = p + e(t) and its attitude R̃ = Rz(ψ(t)) R, where
+    - ψ(t) drifts at ``camera_yaw_drift_rate`` (one random sign per recording);
+    - e(t) integrates (Rz(ψ) − I) v_c, i.e. each step is walked in the drifted heading, plus a
+      position drift growing at ``camera_drift_fraction`` of the horizontal speed in a slowly
+      wandering horizontal direction, plus ``camera_vertical_drift`` times the climb rate with
+      one random sign per recording.
+    e and ψ are degree-5 splines; the reported twist is their exact derivative with the truth's.
     """
 
     def __init__(
@@ -107,20 +116,23 @@ class CameraDrift:
         t_knots: F64,
         cfg: CameraSimConfig,
         rng: np.random.Generator | None,
+        p_bc: F64,
     ) -> None:
         n = t_knots.size
         if rng is None:
-            d = np.zeros((n, 3))
+            e = np.zeros((n, 3))
             psi = np.zeros(n)
         else:
             dt = np.diff(t_knots, prepend=t_knots[0])
             st = traj.state(t_knots)
+            v_c = st.v + _rows(st.R, np.cross(st.w_b, np.broadcast_to(p_bc, st.w_b.shape)))
             speed_xy = np.linalg.norm(st.v[:, :2], axis=1)
             # direction angle: a random walk of ~1 rad per correlation time
             walk = rng.normal(0.0, 1.0, n) * np.sqrt(dt / cfg.camera_drift_correlation_time)
             ang = rng.uniform(-np.pi, np.pi) + np.cumsum(walk)
             sign_z = 1.0 if rng.random() < 0.5 else -1.0
             sign_yaw = 1.0 if rng.random() < 0.5 else -1.0
+            psi = sign_yaw * cfg.camera_yaw_drift_rate * np.clip(t_knots, 0.0, None)
             rate = np.column_stack(
                 [
                     cfg.camera_drift_fraction * speed_xy * np.cos(ang),
@@ -128,13 +140,14 @@ class CameraDrift:
                     sign_z * cfg.camera_vertical_drift * traj.climb_rate(t_knots),
                 ]
             )
-            d = np.cumsum(rate * dt[:, None], axis=0)
-            psi = sign_yaw * cfg.camera_yaw_drift_rate * (t_knots - t_knots[0])
-        self._spl = make_interp_spline(t_knots, np.column_stack([d, psi]), k=5)
+            rate += _rows(_rot_z(psi), v_c) - v_c
+            e = np.zeros((n, 3))
+            e[1:] = np.cumsum(0.5 * (rate[1:] + rate[:-1]) * dt[1:, None], axis=0)
+        self._spl = make_interp_spline(t_knots, np.column_stack([e, psi]), k=5)
         self._d1 = self._spl.derivative(1)
 
     def apply(
-        self, t: F64, p_wc: F64, R_wc: F64, v_wc: F64, w_wc: F64, p_anchor: F64
+        self, t: F64, p_wc: F64, R_wc: F64, v_wc: F64, w_wc: F64
     ) -> tuple[F64, F64, F64, F64]:
         """Drifted camera pose and twist in the world: (p̃ (N,3), R̃ (N,3,3), ṽ (N,3), ω̃ (N,3)).
 
@@ -143,16 +156,10 @@ class CameraDrift:
         """
         y = self._spl(t) - self._spl(t[:1])
         dy = self._d1(t)
-        d, psi = y[:, :3], y[:, 3]
-        dd, dpsi = dy[:, :3], dy[:, 3]
-        c, s = np.cos(psi), np.sin(psi)
-        Rz = np.zeros((t.size, 3, 3))
-        Rz[:, 0, 0], Rz[:, 0, 1], Rz[:, 1, 0], Rz[:, 1, 1], Rz[:, 2, 2] = c, -s, s, c, 1.0
-        rel = p_wc - p_anchor
-        rot_rel = _rows(Rz, rel)
-        p = p_anchor + rot_rel + d
-        R = Rz @ R_wc
+        Rz = _rot_z(y[:, 3])
         z = np.array([0.0, 0.0, 1.0])
-        v = dpsi[:, None] * np.cross(z, rot_rel) + _rows(Rz, v_wc) + dd
-        w = _rows(Rz, w_wc) + dpsi[:, None] * z
+        p = p_wc + y[:, :3]
+        R = Rz @ R_wc
+        v = v_wc + dy[:, :3]
+        w = _rows(Rz, w_wc) + dy[:, 3:4] * z
         return p, R, v, w
