@@ -96,6 +96,23 @@ def main() -> None:
                     int(res.is_event.sum()),
                 )
             )
+        # With the filter's slip flags too: slipping feet are left out of the contact packets.
+        res = run_gtsam_legged(
+            rec, robot, filt.contact, "ekf", contact_legs=filt.legs, slip=filt.slip
+        )
+        print(
+            _row(
+                scenario,
+                "gtsam_ekf (+ filter slip)",
+                ref,
+                res.to_trajectory(),
+                dur,
+                res.runtime_s,
+                res.us_per_predict,
+                res.ms_per_update,
+                int(res.is_event.sum()),
+            )
+        )
         # Without the standstill bias calibration: what GTSAM's filters do on their own.
         res = run_gtsam_legged(
             rec, robot, filt.contact, "ekf", contact_legs=filt.legs, rest_bias_s=0.0

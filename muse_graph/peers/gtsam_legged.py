@@ -19,9 +19,15 @@ this adapter relies on (checked against the GTSAM source and by the tests):
   own initial state (first ground-truth pose, else gravity alignment at rest).
 - The EKF/IEKF never estimate the IMU bias (``estimateBias`` returns ``params.imuBias``); the
   single-bias fixed-lag smoother holds its bias under a 1e-6 prior. Only the combined
-  smoother lets the bias random-walk between contact events.
+  smoother lets the bias random-walk between contact events. A 0.05 m/s² accelerometer bias
+  left in makes the EKF's height drift by metres in 30 s, so by default we remove a constant
+  bias measured over the first second at rest (``rest_bias_s``), as a user of these filters
+  would; ``rest_bias_s=0`` shows them as shipped.
 - The smoothers create a base state at every contact event, so the event rate sets their
-  cost; their ``estimate()`` is the IMU-predicted current state (causal).
+  cost (per-sample events: ~50 ms per update with a 1 s lag); their ``estimate()`` is the
+  IMU-predicted current state (causal), so their trajectory here is not smoothed.
+- Contact packets list only the stance feet; a foot missing from a packet is marginalised
+  (``marginalizeLeavingFoot``) and re-initialised from its measurement at its next touchdown.
 """
 
 from __future__ import annotations
@@ -222,6 +228,7 @@ def run_gtsam_legged(
     kind: Kind = "ekf",
     *,
     contact_legs: Sequence[str] | None = None,
+    slip: BoolA | None = None,
     **params: Any,
 ) -> PeerResult:
     """Run one GTSAM legged estimator on ``rec`` with our kinematics and contact decisions.
@@ -231,6 +238,8 @@ def run_gtsam_legged(
     ``contact_legs`` order (default ``robot.legs``), e.g. ``FilterResult.contact`` with
     ``contact_legs=FilterResult.legs``; None: force hysteresis on the recording's feet forces
     (norm, or normal force when only that is logged; ``f_enter``/``f_leave``, 30/15 N).
+    slip: optional (N_imu, L) slip flags in the same column order (e.g. ``FilterResult.slip``);
+    a slipping foot is left out of the contact packets, as the peers have no slip model.
     kind: "ekf", "iekf", "fixed_lag" or "combined_fixed_lag". params: :class:`LeggedPeerConfig`.
     """
     cfg = make_config(**params)
@@ -241,6 +250,8 @@ def run_gtsam_legged(
         flags = default_contact(rec, legs, cfg.f_enter, cfg.f_leave)
     else:
         flags = reorder_legs(contact, contact_legs or legs, legs)
+    if slip is not None:
+        flags = flags & ~reorder_legs(slip, contact_legs or legs, legs)
     T_b_imu = rec.meta.T_b_imu
     if isinstance(T_b_imu, str):
         T_b_imu = robot.resolve_transform(T_b_imu)

@@ -47,3 +47,16 @@ def test_ground_truth_contact_in_other_leg_order_gives_same_result(trot: Any) ->
     b = run_gtsam_legged(trot, robot, gt[:, ::-1], "ekf", contact_legs=perm)
     diff = np.abs(a.position - b.position).max()
     assert diff < 1e-9, f"reversed contact columns, named as such, changed the estimate by {diff} m"
+
+
+def test_slip_flags_remove_the_slipping_foot_from_contact(trot: Any) -> None:
+    robot = load_robot(trot.meta.robot, legs=trot.meta.legs)
+    gt = trot.feet.gt_contact
+    slip = np.zeros_like(gt)
+    slip[:, 0] = gt[:, 0]  # declare the first leg slipping whenever it stands
+    res = run_gtsam_legged(trot, robot, gt, "ekf", contact_legs=trot.feet.legs, slip=slip)
+    col = list(res.legs).index(trot.feet.legs[0])
+    assert not res.contact[:, col].any(), "a slipping foot was still fed as a contact"
+    others = [i for i in range(len(res.legs)) if i != col]
+    want = gt[:, [list(trot.feet.legs).index(res.legs[i]) for i in others]]
+    assert np.array_equal(res.contact[:, others], want), "slip flags changed other legs' contact"
