@@ -69,6 +69,15 @@ def _t_rel(t_ns: NDArray[np.int64], t0_ns: int) -> F64:
     return (np.asarray(t_ns) - t0_ns).astype(np.float64) * 1e-9
 
 
+def xyz_series(
+    trajectories: Mapping[str, Trajectory], t0_ns: int, names: Sequence[str] | None = None
+) -> dict[str, tuple[F64, F64]]:
+    """name -> (t_s (N,) from t0_ns, positions (N, 3)) for :func:`plot_xyz_with_tables`;
+    ``names`` picks and orders them (default: all)."""
+    keep = list(trajectories) if names is None else [n for n in names if n in trajectories]
+    return {n: (_t_rel(trajectories[n].t_ns, t0_ns), trajectories[n].positions) for n in keep}
+
+
 def build_run_figures(
     trajectories: Mapping[str, Trajectory],
     metrics: Mapping[str, Mapping[str, float | None]],
@@ -87,8 +96,9 @@ def build_run_figures(
     """
     figs: dict[str, Figure] = {}
     fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
-    series = {n: (_t_rel(tr.t_ns, t0_ns), tr.positions) for n, tr in trajectories.items()}
-    plot_xyz_with_tables(fig, series, fig2_tables(metrics) if metrics else (), t0_s=0.0)
+    plot_xyz_with_tables(
+        fig, xyz_series(trajectories, t0_ns), fig2_tables(metrics) if metrics else (), t0_s=0.0
+    )
     figs["fig2_xyz"] = fig
 
     fig = new_figure(height_in=3.0)
