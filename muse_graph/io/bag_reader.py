@@ -18,7 +18,6 @@ import re
 import sqlite3
 import struct
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -31,7 +30,9 @@ from rosbags.serde import SerdeError
 
 from muse_graph.config import TopicMap
 from muse_graph.errors import DataError, RecordingError
+from muse_graph.io import fastcodec
 from muse_graph.io import rosmsg as rm
+from muse_graph.io.fastcodec import Leaf, get_leaf
 from muse_graph.io.loaded import LoadedRecording
 from muse_graph.io.metadoc import meta_from_yaml
 from muse_graph.recording import (
@@ -62,6 +63,10 @@ _CORRUPT = (
     AssertionError,
 )
 
+_XYZ = ("x", "y", "z")
+_WXYZ = ("w", "x", "y", "z")  # wxyz order of our arrays; ROS stores x, y, z, w by name
+_NP_KIND = {"f64": np.float64, "u32": np.int64, "i32": np.int64, "bool": np.bool_}
+
 _EXPECTED = {
     "imu": (rm.IMU,),
     "joint_states": (rm.JOINT_STATE,),
@@ -89,19 +94,6 @@ def read_bag(path: Path, topics: TopicMap | None = None) -> LoadedRecording:
     except _CORRUPT as exc:
         detail = str(exc) or type(exc).__name__
         raise DataError(f"cannot read bag {path} (truncated or corrupt?): {detail}") from None
-
-
-@dataclass
-class _Leg:
-    t: list[int] = field(default_factory=list)
-    f: list[tuple[float, float, float]] = field(default_factory=list)
-
-
-@dataclass
-class _Labels:
-    t: list[int] = field(default_factory=list)
-    contact: list[list[bool] | None] = field(default_factory=list)
-    slip: list[list[bool] | None] = field(default_factory=list)
 
 
 class _Reader:
@@ -172,13 +164,177 @@ class _Reader:
             self._check_type("feet_wrench", t)
         return present
 
-    # -- message loop ---------------------------------------------------------------------
+    # -- messages -> columns -----------------------------------------------------------------
 
-    def _each(self, handlers: dict[str, Callable[[int, Any], None]]) -> None:
-        conns = [c for c in self.r.connections if c.topic in handlers]
+    def _load_raw(self, topics: list[str]) -> None:
+        """Every raw message of ``topics`` in one pass through the bag."""
+        self.raw: dict[str, list[bytes]] = {t: [] for t in topics}
+        self.msgtype: dict[str, str] = {}
+        conns = [c for c in self.r.connections if c.topic in self.raw]
         for conn, _, raw in self.r.messages(connections=conns):
-            msg: Any = self.r.deserialize(raw, conn.msgtype)
-            handlers[conn.topic](rm.stamp_to_ns(msg.header.stamp), msg)
+            self.raw[conn.topic].append(raw)
+            self.msgtype[conn.topic] = conn.msgtype
+
+    def _deserialize(self, topic: str, raw: bytes) -> Any:
+        return self.r.deserialize(raw, self.msgtype[topic])
+
+    def _columns(
+        self,
+        topic: str,
+        leaves: Callable[[Any], dict[Leaf, str]],
+        check: Callable[[Any, Any, int], None] | None = None,
+    ) -> tuple[Any, np.ndarray, dict[Leaf, np.ndarray]]:
+        """(first message, stamps (N,) int64 ns, leaf -> (N,) values) of one topic.
+
+        ``leaves(first)`` names the leaves to read (with their codec kinds). All messages are
+        decoded at once when they share the first one's layout; otherwise each is deserialized,
+        and ``check(first, msg, i)`` validates its structure (names, array lengths).
+        """
+        raws = self.raw.get(topic, [])
+        if not raws:
+            return None, np.zeros(0, dtype=np.int64), {}
+        first = self._deserialize(topic, raws[0])
+        sec_kind = "u32" if self.path.suffix == ".bag" else "i32"
+        want: dict[Leaf, str] = {
+            ("header", "stamp", "sec"): sec_kind,
+            ("header", "stamp", "nanosec"): "u32",
+        }
+        want |= leaves(first)
+        typ = self.msgtype[topic]
+        serialize = (
+            (lambda m: self.r.typestore.serialize_ros1(m, typ))
+            if not self.r.is2
+            else (lambda m: self.r.typestore.serialize_cdr(m, typ))
+        )
+        cols = None
+        if len(raws) > 1:
+            layout = fastcodec.probe(first, serialize)
+            cols = None if layout is None else fastcodec.decode(layout, raws, want)
+        if cols is None:  # mixed layouts (or a single message): one by one through rosbags
+            msgs = [first] + [self._deserialize(topic, r) for r in raws[1:]]
+            if check is not None:
+                for i, m in enumerate(msgs):
+                    check(first, m, i)
+            cols = {
+                leaf: np.array([get_leaf(m, leaf) for m in msgs], dtype=_NP_KIND[kind])
+                for leaf, kind in want.items()
+            }
+        sec = cols.pop(("header", "stamp", "sec")).astype(np.int64)
+        nsec = cols.pop(("header", "stamp", "nanosec")).astype(np.int64)
+        return first, sec * 1_000_000_000 + nsec, cols
+
+    def _vectors(self, cols: dict[Leaf, np.ndarray], *prefixes: Leaf) -> np.ndarray:
+        """(N, 3 per prefix) float64 of the x, y, z leaves under each prefix (w too for quats)."""
+        out = []
+        for p in prefixes:
+            names = _WXYZ if p[-1] == "orientation" else _XYZ
+            out += [cols[(*p, n)] for n in names]
+        return np.stack(out, axis=1).astype(np.float64)
+
+    def _imu(self, topic: str) -> ImuStream:
+        _, t, c = self._columns(
+            topic, lambda _: _vec_leaves(("linear_acceleration",), ("angular_velocity",))
+        )
+        v = self._vectors(c, ("linear_acceleration",), ("angular_velocity",))
+        return self._build(topic, lambda: ImuStream(t_ns=t, acc=v[:, :3], gyro=v[:, 3:]))
+
+    def _joints(self, topic: str) -> JointStream:
+        def leaves(m: Any) -> dict[Leaf, str]:
+            out: dict[Leaf, str] = {}
+            for field in ("position", "velocity", "effort"):
+                out |= {(field, j): "f64" for j in range(len(getattr(m, field)))}
+            return out
+
+        def check(first: Any, m: Any, i: int) -> None:
+            if list(m.name) != list(first.name):
+                raise DataError(
+                    f"{self.path} topic {topic}: message {i} names joints {list(m.name)}, the "
+                    f"first message {list(first.name)}"
+                )
+            j = len(first.name)
+            for field in ("position", "velocity", "effort"):
+                n, n0 = len(getattr(m, field)), len(getattr(first, field))
+                if n != n0 or n not in ((j,) if field == "position" else (0, j)):
+                    raise DataError(
+                        f"{self.path} topic {topic}: message {i} has {n} {field} values; every "
+                        f"message needs {'' if field == 'position' else '0 or '}{j} (one per "
+                        "joint), as the first"
+                    )
+
+        first, t, c = self._columns(topic, leaves, check)
+        names = tuple(first.name) if first is not None else ()
+        if first is not None:
+            check(first, first, 0)
+
+        def block(field: str) -> np.ndarray | None:
+            if first is None or len(getattr(first, field)) == 0:
+                return None
+            return np.stack([c[(field, j)] for j in range(len(names))], axis=1)
+
+        q = block("position")
+        return self._build(
+            topic,
+            lambda: JointStream(
+                t_ns=t,
+                names=names,
+                q=q if q is not None else np.zeros((t.size, len(names))),
+                dq=block("velocity"),
+                tau=block("effort"),
+            ),
+        )
+
+    def _camera(self, topic: str) -> CameraStream:
+        def leaves(_: Any) -> dict[Leaf, str]:
+            out = _vec_leaves(("pose", "pose", "position"), ("pose", "pose", "orientation"))
+            out |= _vec_leaves(("twist", "twist", "linear"), ("twist", "twist", "angular"))
+            return out | {("pose", "covariance", 7 * k): "f64" for k in range(6)}
+
+        _, t, c = self._columns(topic, leaves)
+        v = self._vectors(
+            c,
+            ("pose", "pose", "position"),
+            ("pose", "pose", "orientation"),
+            ("twist", "twist", "linear"),
+            ("twist", "twist", "angular"),
+        )
+        var = np.stack([c[("pose", "covariance", 7 * k)] for k in range(6)], axis=1)
+        flag = var[:, 0] == -1.0  # the writer's "no variances" marker
+        if flag.all() or not var.any():
+            pose_var = None
+        elif flag.any():
+            raise DataError(
+                f"{self.path} topic {topic}: pose variances are marked absent in some messages only"
+            )
+        else:
+            pose_var = var
+        return self._build(
+            topic,
+            lambda: CameraStream(
+                t_ns=t,
+                position=v[:, 0:3],
+                quat=v[:, 3:7],
+                lin_vel=v[:, 7:10],
+                ang_vel=v[:, 10:13],
+                pose_var=pose_var,
+            ),
+        )
+
+    def _groundtruth(self, topic: str) -> GroundTruthStream:
+        odom = self.available[topic] == rm.ODOMETRY
+        pose: Leaf = ("pose", "pose") if odom else ("pose",)
+
+        def leaves(_: Any) -> dict[Leaf, str]:
+            out = _vec_leaves((*pose, "position"), (*pose, "orientation"))
+            return out | (_vec_leaves(("twist", "twist", "linear")) if odom else {})
+
+        _, t, c = self._columns(topic, leaves)
+        v = self._vectors(c, (*pose, "position"), (*pose, "orientation"))
+        # Odometry ground truth: twist.linear is the WORLD-frame velocity (see the writer).
+        vel = self._vectors(c, ("twist", "twist", "linear")) if odom else None
+        return self._build(
+            topic,
+            lambda: GroundTruthStream(t_ns=t, position=v[:, :3], quat=v[:, 3:], velocity=vel),
+        )
 
     def _read_meta(self) -> Meta | None:
         topic = self._topic("meta")
@@ -202,58 +358,8 @@ class _Reader:
         labels_t = self._topic("groundtruth_feet") if feet_t else None
         cam_t = self._topic("camera")
         gt_t = self._topic("groundtruth")
-
-        imu: list[tuple[Any, ...]] = []
-        joints = _JointsCollector(js_t)
-        legs = {leg: _Leg() for leg in feet_t}
-        contact, labels = _Labels(), _Labels()
-        cam: list[tuple[Any, ...]] = []
-        gt: list[tuple[Any, ...]] = []
-
-        def on_imu(t: int, m: Any) -> None:
-            imu.append((t, *rm.xyz(m.linear_acceleration), *rm.xyz(m.angular_velocity)))
-
-        def on_leg(leg: _Leg) -> Callable[[int, Any], None]:
-            def f(t: int, m: Any) -> None:
-                leg.t.append(t)
-                leg.f.append(rm.xyz(m.wrench.force))
-
-            return f
-
-        def on_labels(lab: _Labels, topic: str) -> Callable[[int, Any], None]:
-            def f(t: int, m: Any) -> None:
-                lab.t.append(t)
-                lab.contact.append(_by_leg(m.legs, m.contact, list(feet_t), topic, len(lab.t) - 1))
-                lab.slip.append(_by_leg(m.legs, m.slip, list(feet_t), topic, len(lab.t) - 1))
-
-            return f
-
-        def on_cam(t: int, m: Any) -> None:
-            p, tw = m.pose.pose, m.twist.twist
-            cov = m.pose.covariance
-            pose = (*rm.xyz(p.position), *rm.quat_ros_to_wxyz(p.orientation))
-            cam.append((t, *pose, *rm.xyz(tw.linear), *rm.xyz(tw.angular), *cov[::7].tolist()))
-
-        def on_gt(t: int, m: Any) -> None:
-            if hasattr(m, "twist"):
-                p = m.pose.pose
-                vel: tuple[float, ...] = rm.xyz(m.twist.twist.linear)  # world frame, see writer
-            else:
-                p, vel = m.pose, ()
-            gt.append((t, *rm.xyz(p.position), *rm.quat_ros_to_wxyz(p.orientation), *vel))
-
-        handlers: dict[str, Callable[[int, Any], None]] = {imu_t: on_imu, js_t: joints.add}
-        for leg, topic in feet_t.items():
-            handlers[topic] = on_leg(legs[leg])
-        if contact_t:
-            handlers[contact_t] = on_labels(contact, contact_t)
-        if labels_t:
-            handlers[labels_t] = on_labels(labels, labels_t)
-        if cam_t:
-            handlers[cam_t] = on_cam
-        if gt_t:
-            handlers[gt_t] = on_gt
-        self._each(handlers)
+        wanted = [imu_t, js_t, *feet_t.values(), contact_t, labels_t, cam_t, gt_t]
+        self._load_raw([t for t in wanted if t])
 
         sources = {
             "imu": imu_t,
@@ -264,44 +370,40 @@ class _Reader:
         }
         rec = Recording(
             meta=meta if meta is not None else Meta(base_dir=self.path.parent),
-            imu=self._build(imu_t, _imu_stream, imu),
-            joints=self._build(js_t, lambda _: joints.stream(), None),
-            feet=self._feet(legs, feet_t, contact, contact_t, labels, labels_t),
-            camera=self._build(cam_t, _camera_stream, cam) if cam_t else None,
-            groundtruth=self._build(gt_t, _gt_stream, gt) if gt_t else None,
+            imu=self._imu(imu_t),
+            joints=self._joints(js_t),
+            feet=self._feet(feet_t, contact_t, labels_t),
+            camera=self._camera(cam_t) if cam_t else None,
+            groundtruth=self._groundtruth(gt_t) if gt_t else None,
         )
         fmt = "ros1" if self.path.suffix == ".bag" else "ros2"
         return LoadedRecording(rec, fmt, sources, self.notes)
 
-    def _build(self, topic: str | None, make: Callable[[Any], Any], rows: Any) -> Any:
+    def _build(self, topic: str, make: Callable[[], Any]) -> Any:
         try:
-            return make(rows)
+            return make()
         except (RecordingError, DataError) as exc:
             raise type(exc)(f"{self.path} topic {topic}: {exc}") from None
 
     # -- feet -----------------------------------------------------------------------------
 
     def _feet(
-        self,
-        legs: dict[str, _Leg],
-        feet_t: dict[str, str],
-        contact: _Labels,
-        contact_t: str | None,
-        labels: _Labels,
-        labels_t: str | None,
+        self, feet_t: dict[str, str], contact_t: str | None, labels_t: str | None
     ) -> FeetStream | None:
-        if not legs:
+        if not feet_t:
             return None
-        names = list(legs)
-        stamps = [np.asarray(legs[n].t, dtype=np.int64) for n in names]
-        forces = [np.asarray(legs[n].f, dtype=np.float64).reshape(-1, 3) for n in names]
-        for n, t in zip(names, stamps, strict=True):
+        names = list(feet_t)
+        stamps, forces = [], []
+        for n in names:
+            _, t, c = self._columns(feet_t[n], lambda _: _vec_leaves(("wrench", "force")))
             if t.size > 1 and (np.diff(t) <= 0).any():
                 i = int(np.argmax(np.diff(t) <= 0)) + 1
                 raise RecordingError(
                     f"{self.path} topic {feet_t[n]}: timestamps not strictly increasing at "
                     f"index {i}"
                 )
+            stamps.append(t)
+            forces.append(self._vectors(c, ("wrench", "force")) if t.size else np.zeros((0, 3)))
         t_ref = stamps[0]
         if all(t.shape == t_ref.shape and (t == t_ref).all() for t in stamps):
             force = np.stack(forces, axis=1)
@@ -330,9 +432,8 @@ class _Reader:
                     "not in all; a bag must log either full forces or normal forces only"
                 )
             normal_force, full_force = force[..., 2], None
-        c_flags = self._hold(contact, contact_t, t_ref, "contact") if contact_t else None
-        gt_c = self._hold(labels, labels_t, t_ref, "contact") if labels_t else None
-        gt_s = self._hold(labels, labels_t, t_ref, "slip") if labels_t else None
+        c_flags = self._labels(contact_t, names, t_ref)["contact"] if contact_t else None
+        gt = self._labels(labels_t, names, t_ref) if labels_t else {}
         try:
             return FeetStream(
                 t_ns=t_ref,
@@ -340,98 +441,65 @@ class _Reader:
                 force=full_force,
                 normal_force=normal_force,
                 contact=c_flags,
-                gt_contact=gt_c,
-                gt_slip=gt_s,
+                gt_contact=gt.get("contact"),
+                gt_slip=gt.get("slip"),
             )
         except RecordingError as exc:
             raise RecordingError(f"{self.path} feet topics: {exc}") from None
 
-    def _hold(
-        self, lab: _Labels, topic: str | None, t_ref: np.ndarray, which: str
-    ) -> np.ndarray | None:
-        """Labels held (zero-order) at the feet stamps; None when the topic leaves them empty."""
-        rows = lab.contact if which == "contact" else lab.slip
-        if not rows:
-            return None
-        given = [r is not None for r in rows]
-        if not any(given):
-            return None
-        if not all(given):
-            raise DataError(f"{self.path} topic {topic}: {which} is empty in some messages only")
-        values = np.asarray(rows, dtype=np.bool_)
-        t = np.asarray(lab.t, dtype=np.int64)
-        if t.shape == t_ref.shape and (t == t_ref).all():
-            return values
+    def _labels(
+        self, topic: str, legs: list[str], t_ref: np.ndarray
+    ) -> dict[str, np.ndarray | None]:
+        """FootLabels of ``topic`` for ``legs``, held (zero-order) at the feet stamps ``t_ref``.
+
+        Returns {"contact": (N, L) bool or None, "slip": ...}; None when the arrays are empty.
+        """
+
+        def leaves(m: Any) -> dict[Leaf, str]:
+            return {(f, k): "bool" for f in ("contact", "slip") for k in range(len(getattr(m, f)))}
+
+        def check(first: Any, m: Any, i: int) -> None:
+            if list(m.legs) != list(first.legs):
+                raise DataError(
+                    f"{self.path} topic {topic}: message {i} lists legs {list(m.legs)}, the first "
+                    f"{list(first.legs)}"
+                )
+            for f in ("contact", "slip"):
+                if len(getattr(m, f)) != len(getattr(first, f)):
+                    raise DataError(f"{self.path} topic {topic}: message {i} {f} length changes")
+
+        first, t, c = self._columns(topic, leaves, check)
+        out: dict[str, np.ndarray | None] = {"contact": None, "slip": None}
+        if first is None:
+            return out
+        check(first, first, 0)
+        msg_legs = list(first.legs)
+        missing = [leg for leg in legs if leg not in msg_legs]
         if t.size > 1 and (np.diff(t) <= 0).any():
             raise RecordingError(f"{self.path} topic {topic}: timestamps not strictly increasing")
         idx = np.clip(np.searchsorted(t, t_ref, side="right") - 1, 0, t.size - 1)
-        return values[idx]
+        same = t.shape == t_ref.shape and bool((t == t_ref).all())
+        for f in ("contact", "slip"):
+            n = len(getattr(first, f))
+            if n == 0:
+                continue
+            if n != len(msg_legs):
+                raise DataError(f"{self.path} topic {topic}: {n} {f} labels for legs {msg_legs}")
+            if missing:
+                raise DataError(
+                    f"{self.path} topic {topic}: no label for legs {missing} (has {msg_legs})"
+                )
+            values = np.stack([c[(f, msg_legs.index(leg))] for leg in legs], axis=1)
+            out[f] = values if same else values[idx]
+        return out
 
 
-class _JointsCollector:
-    def __init__(self, topic: str) -> None:
-        self.topic = topic
-        self.names: tuple[str, ...] | None = None
-        self.t: list[int] = []
-        self.q: list[Any] = []
-        self.dq: list[Any] = []
-        self.tau: list[Any] = []
-
-    def add(self, t: int, m: Any) -> None:
-        names = tuple(m.name)
-        if self.names is None:
-            self.names = names
-        elif names != self.names:
-            raise DataError(
-                f"topic {self.topic}: message {len(self.t)} names joints "
-                f"{list(names)}, the first message {list(self.names)}"
-            )
-        self.t.append(t)
-        self.q.append(m.position)
-        self.dq.append(m.velocity)
-        self.tau.append(m.effort)
-
-    def _optional(self, rows: list[Any], what: str) -> np.ndarray | None:
-        sizes = {len(r) for r in rows}
-        if sizes == {0} or not rows:
-            return None
-        if sizes != {len(self.names or ())}:
-            raise DataError(
-                f"{what} must be empty or have one value per "
-                f"joint ({len(self.names or ())}); got lengths {sorted(sizes)}"
-            )
-        return np.asarray(rows, dtype=np.float64)
-
-    def stream(self) -> JointStream:
-        names = self.names or ()
-        sizes = {len(r) for r in self.q}
-        if self.q and sizes != {len(names)}:
-            raise DataError(
-                f"position must have one value per joint "
-                f"({len(names)}); got lengths {sorted(sizes)}"
-            )
-        return JointStream(
-            t_ns=np.asarray(self.t, dtype=np.int64),
-            names=names,
-            q=np.asarray(self.q, dtype=np.float64).reshape(len(self.t), len(names)),
-            dq=self._optional(self.dq, "velocity"),
-            tau=self._optional(self.tau, "effort"),
-        )
-
-
-def _by_leg(
-    msg_legs: list[str], values: Any, legs: list[str], topic: str, i: int
-) -> list[bool] | None:
-    """Reorder one FootLabels array to ``legs`` by name; None when the array is empty."""
-    if len(values) == 0:
-        return None
-    if len(values) != len(msg_legs):
-        raise DataError(f"topic {topic} message {i}: {len(values)} labels for legs {msg_legs}")
-    pos = {leg: k for k, leg in enumerate(msg_legs)}
-    missing = [leg for leg in legs if leg not in pos]
-    if missing:
-        raise DataError(f"topic {topic} message {i}: no label for legs {missing} (has {msg_legs})")
-    return [bool(values[pos[leg]]) for leg in legs]
+def _vec_leaves(*prefixes: Leaf) -> dict[Leaf, str]:
+    out: dict[Leaf, str] = {}
+    for p in prefixes:
+        names = _WXYZ if p[-1] == "orientation" else _XYZ
+        out |= {(*p, n): "f64" for n in names}
+    return out
 
 
 def _feet_source(pattern: str, legs: list[str], *extra: str | None) -> str:
@@ -440,42 +508,3 @@ def _feet_source(pattern: str, legs: list[str], *extra: str | None) -> str:
     out = pattern.replace("{leg}", "{" + ",".join(legs) + "}")
     more = [e for e in extra if e]
     return out + (" + " + " + ".join(more) if more else "")
-
-
-def _table(rows: list[tuple[Any, ...]], width: int) -> tuple[np.ndarray, np.ndarray]:
-    t = np.asarray([r[0] for r in rows], dtype=np.int64)
-    v = np.asarray([r[1:] for r in rows], dtype=np.float64).reshape(len(rows), width)
-    return t, v
-
-
-def _imu_stream(rows: list[tuple[Any, ...]]) -> ImuStream:
-    t, v = _table(rows, 6)
-    return ImuStream(t_ns=t, acc=v[:, 0:3], gyro=v[:, 3:6])
-
-
-def _camera_stream(rows: list[tuple[Any, ...]]) -> CameraStream:
-    t, v = _table(rows, 19)
-    var = v[:, 13:19]
-    flag = var[:, 0] == -1.0  # writer's "no variances" marker
-    if flag.all() or not var.any():
-        pose_var = None
-    elif flag.any():
-        raise DataError("pose variances are marked absent in some messages only")
-    else:
-        pose_var = var
-    return CameraStream(
-        t_ns=t,
-        position=v[:, 0:3],
-        quat=v[:, 3:7],
-        lin_vel=v[:, 7:10],
-        ang_vel=v[:, 10:13],
-        pose_var=pose_var,
-    )
-
-
-def _gt_stream(rows: list[tuple[Any, ...]]) -> GroundTruthStream:
-    width = len(rows[0]) - 1 if rows else 7
-    t, v = _table(rows, width)
-    return GroundTruthStream(
-        t_ns=t, position=v[:, 0:3], quat=v[:, 3:7], velocity=v[:, 7:10] if width == 10 else None
-    )

@@ -55,14 +55,18 @@ def _write_table(
     path: Path, header: Sequence[str], t_ns: NDArray[np.int64], cols: Sequence[np.ndarray]
 ) -> None:
     """Write ``t_ns`` then the (N, k) blocks in ``cols`` (float or bool) as one CSV."""
-    parts = [t_ns.astype(str).reshape(-1, 1)]
+    n = len(t_ns)
+    columns: list[list[str]] = [[str(t) for t in t_ns.tolist()]]
     for c in cols:
-        c2 = c.reshape(len(t_ns), -1)
-        parts.append(c2.astype(np.int8).astype(str) if c2.dtype == np.bool_ else c2.astype(str))
-    cells = np.concatenate(parts, axis=1)
-    if cells.shape[1] != len(header):
-        raise AssertionError(f"{path.name}: {cells.shape[1]} columns for {len(header)} names")
-    lines = [",".join(header), *(",".join(row) for row in cells.tolist())]
+        c2 = c.reshape(n, -1)
+        for col in c2.T.tolist():
+            if c2.dtype == np.bool_:
+                columns.append(["1" if v else "0" for v in col])
+            else:
+                columns.append(list(map(float.__repr__, col)))  # shortest round-trip form
+    if len(columns) != len(header):
+        raise AssertionError(f"{path.name}: {len(columns)} columns for {len(header)} names")
+    lines = [",".join(header), *(",".join(row) for row in zip(*columns, strict=True))]
     path.write_text("\n".join(lines) + "\n")
 
 

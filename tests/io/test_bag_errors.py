@@ -14,6 +14,7 @@ from muse_graph.config import TopicMap
 from muse_graph.errors import DataError, RecordingError
 from muse_graph.io import load_recording, read_recording, save_recording
 from muse_graph.io import rosmsg as rm
+from muse_graph.io.bag_writer import topic_data
 from muse_graph.recording import Recording
 
 
@@ -69,26 +70,16 @@ def test_feet_topic_missing_for_a_meta_leg(
     rec = make_rec(camera=False)
     # meta says five legs, the bag has four wrench topics
     meta = dataclasses.replace(rec.meta, legs={**rec.meta.legs, "XX": "XX_foot"})
-    feet = rec.feet
-    assert feet is not None
     out = tmp_path / "legs.bag"
-    w = Writer1(out)
     ts = rm.typestore(1)
-    from muse_graph.io.bag_writer import topic_messages
-
-    items = topic_messages(
-        Recording(meta=meta, imu=rec.imu, joints=rec.joints, feet=None), TopicMap(), ts, 1
-    )
-    items += [
-        it
-        for it in topic_messages(rec, TopicMap(), ts, 1)
-        if it[0].startswith("/feet/") and it[0].endswith("/wrench")
-    ]
-    with w:
-        for topic, typ, msgs in items:
-            conn = w.add_connection(topic, typ, typestore=ts)
-            for t, m in msgs:
-                w.write(conn, t, ts.serialize_ros1(m, typ))
+    five_legs = Recording(meta=meta, imu=rec.imu, joints=rec.joints, feet=None)
+    items = topic_data(five_legs, TopicMap(), ts, 1)
+    items += [d for d in topic_data(rec, TopicMap(), ts, 1) if d.topic.endswith("/wrench")]
+    with Writer1(out) as w:
+        for d in items:
+            conn = w.add_connection(d.topic, d.msgtype, typestore=ts)
+            for t, m in d.messages():
+                w.write(conn, t, ts.serialize_ros1(m, d.msgtype))
     with pytest.raises(DataError, match=r"/feet/XX/wrench"):
         load_recording(out)
 
