@@ -42,7 +42,7 @@ def run(
             ax = fig.add_subplot()
             heading = next((h for k, h, _ in COLUMNS if k == metric), metric)
             plot_metric_bars(ax, values, heading)
-            ax.set_title("Filter vs smoother across scenarios")
+            fig.suptitle("Filter vs smoother across scenarios", fontsize=8)
             st.figure(fig)
     assert st.result is not None
     return st.result

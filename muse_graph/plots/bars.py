@@ -38,6 +38,8 @@ def plot_metric_bars(
     ax.set_ylabel(ylabel)
     ax.grid(True, axis="y")
     ax.set_axisbelow(True)
-    if names:
-        ax.legend(loc="best", frameon=False)
+    if names:  # above the axes: inside, it would hide the tallest bars
+        ax.legend(
+            loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=min(len(names), 4), frameon=False
+        )
     return names
