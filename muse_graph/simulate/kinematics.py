@@ -66,7 +66,12 @@ def joint_trajectory(
     h is the finite-difference step, s: small enough that the stencil t ± 2h never crosses a
     gait switch (see feet.py), large enough that IK rounding (~1e-15 rad) stays negligible.
     """
-    q0 = solve_ik(robot, targets(t), q_init)
+    # solve a coarse subset from the standing guess, then start every sample from its
+    # interpolation: 2-3 batched Newton steps instead of ~8
+    coarse = t[::10]
+    qc = solve_ik(robot, targets(coarse), q_init)
+    guess = np.column_stack([np.interp(t, coarse, qc[:, j]) for j in range(qc.shape[1])])
+    q0 = solve_ik(robot, targets(t), guess)
     qs = {0: q0}
     for k in (-2, -1, 1, 2):
         qs[k] = solve_ik(robot, targets(t + k * h), q0)
