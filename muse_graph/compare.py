@@ -80,6 +80,4 @@ def write_bar_chart(
         fig = new_figure(width, 2.4)
         ax = fig.add_subplot()
         plot_metric_bars(ax, comp.values(key), head)
-        if len(comp.labels) > 3:
-            ax.tick_params(axis="x", labelrotation=20)
         return save_figure(fig, stem, formats, dpi)

@@ -38,8 +38,18 @@ def plot_metric_bars(
     ax.set_ylabel(ylabel)
     ax.grid(True, axis="y")
     ax.set_axisbelow(True)
+    root = ax.get_figure(root=True)
+    width_in = float(root.get_figwidth()) if root is not None else 3.5
     if names:  # above the axes: inside, it would hide the tallest bars
+        per_row = max(1, int(width_in / 1.6))  # ~1.6 in per legend entry
         ax.legend(
-            loc="lower left", bbox_to_anchor=(0.0, 1.01), ncol=min(len(names), 4), frameon=False
+            loc="lower left",
+            bbox_to_anchor=(0.0, 1.01),
+            ncol=min(len(names), per_row),
+            frameon=False,
         )
+    if max((len(g) for g in groups), default=0) * len(groups) > 8 * width_in:
+        ax.tick_params(axis="x", labelrotation=25)  # long group names would overlap
+        for label in ax.get_xticklabels():
+            label.set_horizontalalignment("right")
     return names
