@@ -228,7 +228,7 @@ class _Reader:
         out = []
         for p in prefixes:
             names = _WXYZ if p[-1] == "orientation" else _XYZ
-            out += [cols[(*p, n)] for n in names]
+            out += [cols.get((*p, n), np.zeros(0)) for n in names]  # absent: a topic of 0 msgs
         return np.stack(out, axis=1).astype(np.float64)
 
     def _imu(self, topic: str) -> ImuStream:
@@ -297,7 +297,7 @@ class _Reader:
             ("twist", "twist", "linear"),
             ("twist", "twist", "angular"),
         )
-        var = np.stack([c[("pose", "covariance", 7 * k)] for k in range(6)], axis=1)
+        var = np.stack([c.get(("pose", "covariance", 7 * k), np.zeros(0)) for k in range(6)], 1)
         flag = var[:, 0] == -1.0  # the writer's "no variances" marker
         if flag.all() or not var.any():
             pose_var = None

@@ -58,7 +58,7 @@ def _write_table(
     n = len(t_ns)
     columns: list[list[str]] = [[str(t) for t in t_ns.tolist()]]
     for c in cols:
-        c2 = c.reshape(n, -1)
+        c2 = c.reshape(n, int(np.prod(c.shape[1:])))
         for col in c2.T.tolist():
             if c2.dtype == np.bool_:
                 columns.append(["1" if v else "0" for v in col])

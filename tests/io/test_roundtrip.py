@@ -194,3 +194,13 @@ def test_csv_layout_follows_design_table(
     meta = yaml.safe_load((out / "meta.yaml").read_text())
     assert meta["T_b_imu"] == pytest.approx([0, 0, 0, 0, 0, 1, 0], abs=1e-15), meta["T_b_imu"]
     assert meta["imu_noise"]["gyro_noise_density"] == 2.4e-4, "extras kept in meta.yaml"
+
+
+@pytest.mark.parametrize(("fmt", "storage", "name"), TARGETS)
+def test_simulated_recording_round_trips(
+    tmp_path: Path, sim: Callable[..., Recording], fmt: str, storage: str, name: str
+) -> None:
+    # The simulator's output (slip labels, camera variances, meta extras) through every format.
+    rec = sim("rocks_slippery_trot", duration=2.0)
+    save_recording(rec, tmp_path / name, fmt, storage)
+    assert_same_recording(rec, load_recording(tmp_path / name))
