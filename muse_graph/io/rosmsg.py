@@ -52,11 +52,6 @@ def typestore(version: RosVersion) -> Typestore:
     return ts
 
 
-def stamp_to_ns(stamp: Any) -> int:
-    """``builtin_interfaces/Time`` (sec, nanosec) -> int64 ns."""
-    return int(stamp.sec) * _NS + int(stamp.nanosec)
-
-
 def check_stamp_range(t_ns: NDArray[np.int64], version: RosVersion, what: str) -> None:
     """Raise DataError when timestamps do not fit a ROS time (ROS 1: unsigned 32-bit seconds;
     ROS 2: signed 32-bit seconds; rosbag log times must be non-negative in both)."""
@@ -86,16 +81,6 @@ def quat_wxyz_to_ros(ts: Typestore, q: NDArray[np.float64]) -> Any:
     )
 
 
-def quat_ros_to_wxyz(q: Any) -> tuple[float, float, float, float]:
-    """wxyz tuple from a ``geometry_msgs/Quaternion`` (stored x, y, z, w)."""
-    return (q.w, q.x, q.y, q.z)
-
-
 def vector3(ts: Typestore, v: NDArray[np.float64], kind: str = "Vector3") -> Any:
     """``geometry_msgs/Vector3`` (or ``Point`` with kind="Point") from a (3,) array."""
     return ts.types[f"geometry_msgs/msg/{kind}"](x=float(v[0]), y=float(v[1]), z=float(v[2]))
-
-
-def xyz(v: Any) -> tuple[float, float, float]:
-    """(x, y, z) of a Vector3 or Point message."""
-    return (v.x, v.y, v.z)
