@@ -67,8 +67,8 @@ def test_save_refuses_an_existing_path(
 def test_failed_save_leaves_nothing(
     tmp_path: Path, make_rec: Callable[..., Recording], fmt: str, name: str
 ) -> None:
-    # A meta extra YAML cannot represent fails only once writing is under way (CSV writes
-    # meta.yaml last; bags build the meta message lazily after the bag was opened).
+    # A meta extra YAML cannot represent: the CSV writer meets it last, after the stream
+    # files are written; the bag writers while preparing messages, inside the temp folder.
     rec = make_rec(camera=False)
     rec = rec.replace(meta=dataclasses.replace(rec.meta, extra={"bad": object()}))
     with pytest.raises(DataError, match="cannot be written as YAML"):
