@@ -375,8 +375,12 @@ class BackendLegConfig(StrictModel):
         description="inflated: use the front end's slip-inflated R1; drop: leave slipping "
         "samples out of the average",
     )
-    kernel: Literal["none", "huber", "cauchy"] = Field("huber", description="robust kernel")
-    kernel_param: float = Field(1.345, gt=0, description="robust kernel width, sigmas")
+    kernel: Literal["none", "huber", "cauchy"] = Field(
+        "cauchy",
+        description="robust kernel; cauchy discounts slips the front end missed (60-s "
+        "rocks_slippery_trot batch ATE 0.05 m vs 0.16 m with huber)",
+    )
+    kernel_param: float = Field(1.0, gt=0, description="robust kernel width, sigmas")
 
 
 class BackendCameraConfig(StrictModel):
