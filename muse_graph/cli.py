@@ -57,6 +57,10 @@ from muse_graph.simulate.cli import simulate_cmd  # noqa: E402
 
 app.command("simulate")(simulate_cmd)
 
+from muse_graph.sweep.cli import sweep_cmd  # noqa: E402
+
+app.command("sweep")(sweep_cmd)
+
 
 def main() -> None:
     """Console entry point: run the app, turning user errors into one line and exit 2."""

@@ -1,0 +1,114 @@
+"""Where a sweep's runs execute: local processes, or a Dask cluster through ``distributed.Client``.
+
+Both are :class:`concurrent.futures.Executor` objects, so the sweep loop is the same: a
+``ProcessPoolExecutor`` (spawned workers: no fork of a process that already runs threads), or the
+``concurrent.futures`` interface of a Dask client (``client.get_executor()``). Dask is optional
+(``pip install muse-graph[dask]``) and imported only when asked for.
+
+With a remote scheduler every worker needs muse-graph installed and must see the sweep folder at
+the same path (a shared file system): each worker writes its run's folder itself.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import contextlib
+import multiprocessing
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from muse_graph.errors import ConfigError
+from muse_graph.sweep.errors import SweepError
+
+DASK_HINT = "pip install muse-graph[dask]"
+
+
+@dataclass
+class ExecutorInfo:
+    """An open executor and a one-line description of it for the user."""
+
+    executor: cf.Executor
+    description: str
+
+
+def _import_distributed() -> Any:
+    try:
+        import distributed
+    except ImportError:
+        raise SweepError(
+            f"the Dask executor needs the 'distributed' package: {DASK_HINT}"
+        ) from None
+    return distributed
+
+
+@contextlib.contextmanager
+def local_executor(workers: int) -> Iterator[ExecutorInfo]:
+    """A pool of ``workers`` spawned processes; pending runs are cancelled on exit by error."""
+    if workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {workers}")
+    pool = cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+    plural = "es" if workers > 1 else ""
+    ok = False
+    try:
+        yield ExecutorInfo(pool, f"{workers} local process{plural}")
+        ok = True
+    finally:
+        pool.shutdown(wait=ok, cancel_futures=not ok)
+
+
+@contextlib.contextmanager
+def dask_executor(
+    scheduler: str | None = None, *, workers: int = 1, processes: bool = True
+) -> Iterator[ExecutorInfo]:
+    """A Dask executor: connect to ``scheduler`` (``tcp://HOST:PORT``), or with ``None`` start a
+    LocalCluster on loopback with ``workers`` single-threaded workers (``processes=False`` runs
+    them as threads of this process: lighter, for tests)."""
+    distributed = _import_distributed()
+    if scheduler is None and workers < 1:
+        raise ConfigError(f"--workers must be at least 1, got {workers}")
+    with contextlib.ExitStack() as stack:
+        if scheduler is None:
+            cluster = stack.enter_context(
+                distributed.LocalCluster(
+                    n_workers=workers,
+                    threads_per_worker=1,
+                    processes=processes,
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                )
+            )
+            client = stack.enter_context(distributed.Client(cluster))
+            kind = "processes" if processes else "threads"
+            desc = f"Dask LocalCluster on loopback ({workers} worker {kind})"
+        else:
+            try:
+                client = stack.enter_context(distributed.Client(scheduler, timeout="10s"))
+            except (OSError, TimeoutError) as exc:
+                raise SweepError(f"cannot reach the Dask scheduler at {scheduler}: {exc}") from None
+            n = len(client.scheduler_info().get("workers", {}))
+            desc = f"Dask scheduler {scheduler} ({n} workers)"
+        # pure=False: a run writes files, so Dask must never reuse a result by key.
+        executor = client.get_executor(pure=False)
+        ok = False
+        try:
+            yield ExecutorInfo(executor, desc)
+            ok = True
+        finally:
+            executor.shutdown(wait=ok)
+
+
+def open_executor(
+    workers: int = 1,
+    scheduler: str | None = None,
+    dask_local: bool = False,
+    dask_processes: bool = True,
+) -> contextlib.AbstractContextManager[ExecutorInfo]:
+    """The executor the CLI options name: local processes unless --scheduler or --dask-local."""
+    if scheduler is not None and dask_local:
+        raise ConfigError("give either --scheduler or --dask-local, not both")
+    if scheduler is not None:
+        return dask_executor(scheduler)
+    if dask_local:
+        return dask_executor(None, workers=workers, processes=dask_processes)
+    return local_executor(workers)
