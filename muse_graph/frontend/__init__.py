@@ -3,7 +3,11 @@
 ``FilterPipeline(robot, config).run(recording) -> FilterResult`` (DESIGN §5.1–5.5).
 """
 
-from muse_graph.frontend.pipeline import CAMERA_OFF_WARNING, FilterPipeline
-from muse_graph.frontend.result import FilterResult
+from muse_graph.frontend._jitcache import invalidate_stale_caches
+
+invalidate_stale_caches()  # before any compiled module is imported
+
+from muse_graph.frontend.pipeline import CAMERA_OFF_WARNING, FilterPipeline  # noqa: E402
+from muse_graph.frontend.result import FilterResult  # noqa: E402
 
 __all__ = ["CAMERA_OFF_WARNING", "FilterPipeline", "FilterResult"]

@@ -89,15 +89,19 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max):
 
     R: (3, 3) R_wb; b: (3,) gyro bias, rad/s; omega: (3,) gyro in base over the step, rad/s;
     f_b, m_b: (3,) base-frame measurements; m_n: (3,) world reference of m; dt: s.
-    R̂ ← proj_SO3(R̂ Exp((ω − b̂) dt) + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), σ = vex(P_a(R̂^T J)).
+    R̂⁻ = R̂ Exp((ω − b̂) dt); R̂ ← proj_SO3(R̂⁻ + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), with J and
+    σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous).
     """
-    J = nlo_innovation(R, f_b, m_b, m_n)
-    A = mtm3(R, J)
+    # Propagate first, then correct with this step's measurements (both taken at the new stamp),
+    # so an exact rotation is tracked without a one-step lag.
+    R_pred = mm3(R, exp_so3((omega - b) * dt))
+    J = nlo_innovation(R_pred, f_b, m_b, m_n)
+    A = mtm3(R_pred, J)
     sigma = np.empty(3)
     sigma[0] = 0.5 * (A[2, 1] - A[1, 2])
     sigma[1] = 0.5 * (A[0, 2] - A[2, 0])
     sigma[2] = 0.5 * (A[1, 0] - A[0, 1])
-    R_new = project_so3(mm3(R, exp_so3((omega - b) * dt)) + (dt * k_p) * J)
+    R_new = project_so3(R_pred + (dt * k_p) * J)
     b_new = b - (dt * k_p * k_i) * sigma
     for i in range(3):
         # Saturate on both sides.
@@ -128,6 +132,41 @@ def _scalar_updates(x, P, H3, y, r):
 
 
 @njit(cache=True)
+def _heading_update(x, P, R_bar, m_b, m_n, r):
+    """Scalar update with the heading of the pseudo-magnetometer (yaw only).
+
+    φ(R) = angle about world z from the horizontal part of m_n to that of R m_b; at the truth
+    φ = 0 (variance r, rad²). Using only the heading keeps the pseudo-north out of roll and
+    pitch, which come from the accelerometer alone (the NLO's v3, v4 pairs do the same).
+    Linearized at R̄ with R = R̄ Exp(δθ): φ ≈ φ(R̄) + H δθ, H = −(n^T S(m_w) R̄)/|m_w,xy|,
+    n = unit(e_z × m_w,xy).
+    """
+    m_w = mv3(R_bar, m_b)
+    hx, hy = m_w[0], m_w[1]
+    hn = math.sqrt(hx * hx + hy * hy)
+    nn = math.sqrt(m_n[0] * m_n[0] + m_n[1] * m_n[1])
+    if hn < 1e-6 or nn < 1e-6:
+        return  # pseudo-north vertical: no heading
+    phi = math.atan2(m_n[0] * hy - m_n[1] * hx, m_n[0] * hx + m_n[1] * hy)
+    n_dir = np.zeros(3)
+    n_dir[0] = -hy / hn
+    n_dir[1] = hx / hn
+    # d(m_w) = (R̄ δθ) × m_w = −S(m_w) R̄ δθ; dφ = n · d(m_w) / |m_w,xy|
+    h = -mtv3(mm3(skew(m_w), R_bar), n_dir) / hn
+    ph = np.empty(6)
+    for a in range(6):
+        ph[a] = P[a, 0] * h[0] + P[a, 1] * h[1] + P[a, 2] * h[2]
+    s = ph[0] * h[0] + ph[1] * h[1] + ph[2] * h[2] + r
+    innov = -phi - (x[0] * h[0] + x[1] * h[1] + x[2] * h[2])
+    for a in range(6):
+        x[a] += ph[a] / s * innov
+    for a in range(6):
+        ka = ph[a] / s
+        for c in range(6):
+            P[a, c] -= ka * ph[c]
+
+
+@njit(cache=True)
 def xkf_step(
     q_hat,
     b_hat,
@@ -153,7 +192,8 @@ def xkf_step(
     q_hat (4,), b_hat (3,), P (6, 6): the XKF state and covariance of (δθ [base], δb).
     omega: (3,) gyro in base over the step, rad/s; dt: s.
     z_f, z_m: (3,) unit vectors measured in the base; m_n: (3,) unit world reference of z_m;
-    use_m: apply the z_m update; r_f, r_m: their variances per axis.
+    use_m: apply the pseudo-magnetometer as a heading (yaw-only) measurement; r_f: variance
+    per axis of z_f; r_m: heading variance, rad².
     q_att (rad²/s), q_bias (rad²/s³): process noise densities, discretized as Q dt.
     Prediction: f(x̄0) + F(x̄0)(x̂ − x̄0); measurement: h(x̄1) + H(x̄1)(x̂ − x̄1).
     Returns (q_hat (4,), b_hat (3,), P (6, 6)).
@@ -189,8 +229,7 @@ def xkf_step(
     hf = mtv3(R_bar1, ez)
     _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
     if use_m:
-        hm = mtv3(R_bar1, m_n)
-        _scalar_updates(x, P, skew(hm), z_m - hm, r_m)
+        _heading_update(x, P, R_bar1, z_m, m_n, r_m)
     P = 0.5 * (P + P.T)
     q_new = quat_mul(q_bar1, quat_exp(x[:3]))
     if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < 0.0:

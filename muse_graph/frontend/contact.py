@@ -1,8 +1,9 @@
 """Contact (stance) detection per leg (DESIGN §5.2).
 
 Modes: ``force_norm`` (hysteresis on |f|), ``normal_force`` (the same on f_z, for robots that log
-only the normal force), ``torque`` (the foot force estimated from joint torques,
-f = −(J^T)^+ (τ − τ_dyn), then its normal component), and ``recorded`` (the robot's own flags).
+only the normal force), ``torque`` (the foot force estimated from joint torques by
+RobotModel.foot_forces_from_torque, f = −(J^T)^+ (τ − τ_dyn), then its normal component), and
+``recorded`` (the robot's own flags).
 ``auto`` picks the mode from what the recording holds. None of this depends on the filter state,
 so it is computed for all samples at once before the filter runs.
 """
@@ -78,21 +79,3 @@ def resolve_mode(mode: str, feet: FeetStream | None, joints: JointStream) -> str
     if mode == "torque" and joints.tau is None:
         raise RecordingError("contact mode torque needs joint torques (tau) in the joints stream")
     return mode
-
-
-def forces_from_torque(J: F64, tau: F64, tau_dyn: F64 | None = None) -> F64:
-    """Foot forces f (N, L, 3), base frame, from leg Jacobians and joint torques.
-
-    J: (N, L, 3, nv) foot Jacobians; tau: (N, nv) measured joint torques in the model's velocity
-    order; tau_dyn: (N, nv) RNEA torques, or None for the quasi-static case. From
-    τ = τ_dyn − J_ℓ^T f_ℓ restricted to each leg's columns: f_ℓ = −(J_ℓ^T)^+ (τ − τ_dyn).
-    """
-    r = tau if tau_dyn is None else tau - tau_dyn
-    n, n_legs = J.shape[:2]
-    out = np.empty((n, n_legs, 3))
-    for leg in range(n_legs):
-        Jl = J[:, leg]  # (N, 3, nv)
-        cols = np.flatnonzero(np.abs(Jl).max(axis=(0, 1)) > 0)  # the joints that move this foot
-        Jt = np.swapaxes(Jl[:, :, cols], 1, 2)  # (N, n_c, 3)
-        out[:, leg] = -np.einsum("nij,nj->ni", np.linalg.pinv(Jt), r[:, cols])
-    return out

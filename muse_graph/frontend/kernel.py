@@ -23,8 +23,8 @@ Q_ATT, Q_BIAS, P0_ATT, P0_BIAS = 3, 4, 5, 6
 R_ACC, R_MAG_CAM, R_MAG_SELF, RESET_THR = 7, 8, 9, 10
 ACC_DENSITY, CAM_VEL_VAR, CAM_POS_VAR, P0_POS, P0_VEL = 11, 12, 13, 14, 15
 SLIP_ON, V_SLIP, N_DEBOUNCE, SLIP_GAIN = 16, 17, 18, 19
-USE_CAM_VEL, USE_CAM_POS, GRAVITY = 20, 21, 22
-N_PARAMS = 23
+USE_CAM_VEL, USE_CAM_POS, GRAVITY, V_SLIP_LEAVE = 20, 21, 22, 23
+N_PARAMS = 24
 
 
 @njit(cache=True)
@@ -79,6 +79,7 @@ def run_filter(
     k_p, k_i, b_max = params[K_P], params[K_I], params[B_MAX]
     slip_on = params[SLIP_ON] > 0.5
     n_deb = int(params[N_DEBOUNCE])
+    v_enter, v_leave = params[V_SLIP], min(params[V_SLIP_LEAVE], params[V_SLIP])
     cam_vel_cov = params[CAM_VEL_VAR] * np.eye(3)
     cam_pos_cov = params[CAM_POS_VAR] * np.eye(3)
 
@@ -101,6 +102,7 @@ def run_filter(
     R_wo = np.eye(3)
     p_wo = np.zeros(3)
     counters = np.zeros(n_legs, dtype=np.int64)
+    kin_slip = np.zeros(n_legs, dtype=np.bool_)
     use = np.zeros(n_legs, dtype=np.bool_)
     v_legs = np.empty((n_legs, 3))
     u_prev = mv3(R_bar, f_b[0]) + g_w
@@ -143,15 +145,15 @@ def run_filter(
         for leg in range(n_legs):
             v_legs[leg] = v_legs_pre[k, leg] + cross(b_hat, p_feet[k, leg])
             s = False
-            if slip_on and contact[k, leg]:
-                if k == 0:
-                    s = False
-                else:
-                    exceeds = foot_speed_horizontal(v_pred, R_hat, v_legs[leg]) > params[V_SLIP]
-                    counters[leg], s = debounce_step(counters[leg], exceeds, True, n_deb)
-                s = s or cone[k, leg]
+            if slip_on and contact[k, leg] and k > 0:
+                speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
+                counters[leg], kin_slip[leg] = debounce_step(
+                    counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
+                )
+                s = kin_slip[leg] or cone[k, leg]
             else:
                 counters[leg] = 0
+                kin_slip[leg] = False
             out_slip[k, leg] = s
             any_stance = any_stance or contact[k, leg]
             any_good = any_good or (contact[k, leg] and not s)

@@ -346,6 +346,7 @@ def _params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> F64:
     p[K.P0_POS], p[K.P0_VEL] = fu.p0_position, fu.p0_velocity
     p[K.SLIP_ON] = float(s.enabled)
     p[K.V_SLIP], p[K.N_DEBOUNCE], p[K.SLIP_GAIN] = s.v_slip, s.n_debounce, s.slip_covariance_gain
+    p[K.V_SLIP_LEAVE] = s.v_slip_leave
     p[K.USE_CAM_VEL] = float(use_camera and fu.camera_velocity)
     p[K.USE_CAM_POS] = float(use_camera and fu.camera_position)
     p[K.GRAVITY] = gravity

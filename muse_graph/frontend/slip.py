@@ -3,7 +3,8 @@
 Kinematic test: a stance foot's world velocity is v_foot = v̂_w⁻ − R_wb v_b,ℓ, with v̂_w⁻ the
 filter's predicted base velocity before this step's update and v_b,ℓ the leg's base-velocity
 estimate. The leg slips when the horizontal norm of v_foot exceeds v_slip for n_debounce
-consecutive samples. Optional friction-cone test: |f_t| > μ f_n. The kinematic test needs the
+consecutive samples, and stays slipping until the speed falls below v_slip_leave. Optional
+friction-cone test: |f_t| > μ f_n. The kinematic test needs the
 filter state and runs inside the filter kernel; the cone test is precomputed.
 """
 
@@ -33,13 +34,18 @@ def foot_speed_horizontal(v_pred_w, R_wb, v_leg_b):
 
 
 @njit(cache=True)
-def debounce_step(counter, exceeds, stance, n_debounce):
-    """Advance one leg's debounce counter; returns (counter, slipping).
+def debounce_step(counter, slipping, speed, stance, v_enter, v_leave, n_debounce):
+    """Advance one leg's slip state; returns (counter, slipping).
 
-    The counter counts consecutive stance samples whose foot speed exceeds the threshold; it
-    resets when the foot is below it or in swing. The leg slips once counter >= n_debounce.
+    counter counts consecutive stance samples with foot speed above v_enter; the leg starts
+    slipping once counter >= n_debounce. A slipping leg stays flagged until its speed drops
+    below v_leave (<= v_enter) or the stance ends, so the slow end of a slide is kept.
     """
-    counter = counter + 1 if (stance and exceeds) else 0
+    if not stance:
+        return 0, False
+    counter = counter + 1 if speed > v_enter else 0
+    if slipping:
+        return counter, speed >= v_leave
     return counter, counter >= n_debounce
 
 

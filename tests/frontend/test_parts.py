@@ -1,0 +1,133 @@
+"""Fusion KF, contact hysteresis, slip debounce and leg odometry on hand-made inputs."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from muse_graph.errors import RecordingError
+from muse_graph.frontend.contact import hysteresis
+from muse_graph.frontend.fusion import kf_predict, kf_update
+from muse_graph.frontend.leg_odometry import (
+    finite_difference_velocity,
+    fuse_legs,
+    leg_velocities,
+)
+from muse_graph.frontend.slip import debounce_step, friction_cone_violation, precision_recall
+from muse_graph.geometry import rotvec_to_rot
+from muse_graph.robot import load_robot
+
+
+def test_kf_prediction_integrates_constant_and_linear_acceleration_exactly() -> None:
+    x = np.zeros(6)
+    x[3:] = [0.5, -0.2, 0.1]
+    P = np.eye(6) * 1e-4
+    a = np.array([0.3, 0.1, -0.4])
+    dt, n = 0.004, 1000
+    for _ in range(n):
+        kf_predict(x, P, a, a, dt, 0.1)
+    t = n * dt
+    assert np.allclose(x[:3], [0.5, -0.2, 0.1] * np.array(t) + 0.5 * a * t**2, atol=1e-10), (
+        "position does not follow p = v t + a t²/2"
+    )
+    assert np.allclose(x[3:], np.array([0.5, -0.2, 0.1]) + a * t, atol=1e-12), "v != v0 + a t"
+    # A linearly varying acceleration a(t) = j t: p(t) = j t³ / 6 exactly with the ramp input.
+    x, j = np.zeros(6), np.array([1.0, -2.0, 0.5])
+    for k in range(n):
+        kf_predict(x, P, j * k * dt, j * (k + 1) * dt, dt, 0.1)
+    assert np.allclose(x[:3], j * t**3 / 6, atol=1e-9), "ramp input not integrated exactly"
+
+
+def test_kf_covariance_matches_the_textbook_formulas() -> None:
+    rng = np.random.default_rng(1)
+    A = rng.normal(size=(6, 6))
+    P0 = A @ A.T + np.eye(6)
+    dt, sa = 0.01, 0.2
+    P = P0.copy()
+    kf_predict(np.zeros(6), P, np.zeros(3), np.zeros(3), dt, sa)
+    Phi = np.block([[np.eye(3), dt * np.eye(3)], [np.zeros((3, 3)), np.eye(3)]])
+    Q = sa**2 * np.kron(np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]]), np.eye(3))
+    assert np.allclose(P, Phi @ P0 @ Phi.T + Q, atol=1e-12), "P != Φ P Φ^T + Q"
+    # Velocity update: x += K (z − H x), P = (I − K H) P, with K = P H^T (H P H^T + R)^-1.
+    x = rng.normal(size=6)
+    z = rng.normal(size=3)
+    Rz = np.diag([0.1, 0.2, 0.3])
+    H = np.hstack([np.zeros((3, 3)), np.eye(3)])
+    K = P @ H.T @ np.linalg.inv(H @ P @ H.T + Rz)
+    x_ref = x + K @ (z - H @ x)
+    P_ref = (np.eye(6) - K @ H) @ P
+    x2, P2 = x.copy(), P.copy()
+    kf_update(x2, P2, z, Rz, 3)
+    assert np.allclose(x2, x_ref, atol=1e-12), "velocity update state differs from the textbook"
+    assert np.allclose(P2, P_ref, atol=1e-12), "velocity update covariance differs"
+
+
+def test_hysteresis_enters_above_high_and_leaves_below_low() -> None:
+    f = np.array([0, 20, 31, 25, 16, 14, 20, 29, 31, 10], dtype=float)[:, None]
+    got = hysteresis(f, 30.0, 15.0)[:, 0]
+    want = np.array([0, 0, 1, 1, 1, 0, 0, 0, 1, 0], dtype=bool)
+    assert np.array_equal(got, want), f"hysteresis {got.astype(int)} != {want.astype(int)}"
+    with pytest.raises(RecordingError, match="f_leave"):
+        hysteresis(f, 10.0, 20.0)
+
+
+def test_slip_debounce_needs_n_samples_and_releases_below_leave() -> None:
+    speeds = [0.2, 0.2, 0.2, 0.2, 0.1, 0.04, 0.2, 0.2]
+    c, s, out = 0, False, []
+    for v in speeds:
+        c, s = debounce_step(c, s, v, True, 0.15, 0.05, 3)
+        out.append(s)
+    assert out == [False, False, True, True, True, False, False, False], f"debounce {out}"
+    c, s = debounce_step(5, True, 0.3, False, 0.15, 0.05, 3)
+    assert (c, s) == (0, False), "a foot in swing must not be slipping"
+
+
+def test_friction_cone_and_precision_recall() -> None:
+    f = np.array([[[10.0, 0.0, 100.0], [70.0, 0.0, 100.0]]])
+    assert friction_cone_violation(f, 0.6).tolist() == [[False, True]], "cone test wrong"
+    p, r = precision_recall(np.array([[1, 1, 0, 0]], bool), np.array([[1, 0, 1, 0]], bool))
+    assert (p, r) == (0.5, 0.5), f"precision/recall {p}, {r} != 0.5, 0.5"
+
+
+def test_fused_covariance_grows_with_fewer_stance_legs() -> None:
+    v = np.arange(12.0).reshape(4, 3)
+    cov = np.tile(np.eye(3) * 0.01, (4, 1, 1))
+    v4, c4, n4 = fuse_legs(v, cov, np.ones(4, bool))
+    v1, c1, n1 = fuse_legs(v, cov, np.array([0, 0, 1, 0], bool))
+    assert n4 == 4 and n1 == 1, "stance count wrong"
+    assert np.allclose(v4, v.mean(0)) and np.allclose(v1, v[2]), "fused velocity not the mean"
+    assert np.allclose(c1, 4 * c4), "covariance of one leg should be 4x that of four legs"
+    v0, c0, n0 = fuse_legs(v, cov, np.zeros(4, bool))
+    assert n0 == 0 and np.isnan(v0).all() and np.isnan(c0).all(), "no stance must give NaN"
+
+
+def test_leg_odometry_sign_of_omega_cross_p() -> None:
+    """Base spinning about its origin with feet fixed in the world: v_b must be zero."""
+    robot = load_robot("aliengo")
+    q0 = robot.neutral()
+    feet_b0 = np.array([[*robot.foot_position(leg, q0)[:2], -0.4] for leg in robot.legs])
+    omega = np.array([0.2, -0.3, 0.5])
+    v_base = np.array([0.4, 0.1, -0.05])  # world = base frame at t = 0
+    h = 1e-6
+    qs = []
+    for t in (-h, 0.0, h):
+        R = rotvec_to_rot(omega * t)
+        q = q0.copy()
+        for k, leg in enumerate(robot.legs):
+            q = robot.leg_ik(leg, R.T @ (feet_b0[k] - v_base * t), q)
+        qs.append(q)
+    dq = (qs[2] - qs[0]) / (2 * h)  # revolute joints: nq == nv
+    p, J = robot.leg_kinematics(qs[1][None])
+    v_legs = leg_velocities(p, J, dq[None], omega[None])[0]
+    assert np.allclose(v_legs, v_base, atol=1e-6), (
+        f"per-leg base velocity {v_legs} should equal the true {v_base} (ω×p sign?)"
+    )
+
+
+def test_finite_difference_joint_velocity() -> None:
+    t = np.arange(0, 4.0, 0.004)
+    q = np.sin(2 * np.pi * 1.5 * t)[:, None] * np.array([1.0, 0.5])
+    dq = finite_difference_velocity((t * 1e9).astype(np.int64), q, 25.0)
+    true = 2 * np.pi * 1.5 * np.cos(2 * np.pi * 1.5 * t)[:, None] * np.array([1.0, 0.5])
+    inner = slice(50, -50)
+    assert np.abs(dq[inner] - true[inner]).max() < 0.01, "filtered finite differences off"

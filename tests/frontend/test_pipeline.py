@@ -1,0 +1,112 @@
+"""FilterPipeline end to end on the hand-built swaying-stance recording (exact sensors)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from muse_graph.config import FrontendConfig
+from muse_graph.errors import RecordingError
+from muse_graph.frontend import CAMERA_OFF_WARNING, FilterPipeline
+from muse_graph.recording import FeetStream
+from muse_graph.robot import load_robot
+from tests.frontend.standing import rotation_error_deg, standing_recording
+
+# The recording starts moving at t = 0: level the initial attitude from the first sample only.
+CFG = {"attitude": {"init_window_s": 0.001}}
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("aliengo")
+
+
+@pytest.fixture(scope="module")
+def rec(robot):
+    return standing_recording(robot, duration=10.0)
+
+
+def errors(res, rec):
+    gt = rec.groundtruth
+    e_p = np.linalg.norm(res.position - gt.position, axis=1)
+    e_v = np.linalg.norm(res.velocity - gt.velocity, axis=1)
+    return e_p.max(), float(np.sqrt(np.mean(e_v**2))), rotation_error_deg(res.quat, gt.quat).max()
+
+
+def test_result_shapes_and_flags(robot, rec) -> None:
+    res = FilterPipeline(robot, FrontendConfig(**CFG)).run(rec)
+    n, L = len(rec.imu), len(robot.legs)
+    assert res.position.shape == (n, 3) and res.quat.shape == (n, 4), "pose shapes wrong"
+    assert res.cov_att.shape == res.cov_p.shape == res.leg_velocity_cov_b.shape == (n, 3, 3)
+    assert res.contact.shape == res.slip.shape == (n, L) and res.legs == robot.legs
+    assert res.contact.all() and not res.slip.any(), "standing feet: all stance, no slip"
+    assert np.allclose(np.linalg.norm(res.quat, axis=1), 1, atol=1e-12), "quaternions not unit"
+    assert (res.step_time_s[1:] > 0).all(), "per-step compute time missing"
+    assert res.warnings == [], f"unexpected warnings {res.warnings}"
+    cov = res.to_trajectory().covariances
+    assert cov is not None and cov.shape == (n, 6, 6), "trajectory pose covariance missing"
+
+
+def test_tracks_truth_with_camera(robot, rec) -> None:
+    e_p, e_v, e_r = errors(FilterPipeline(robot, FrontendConfig(**CFG)).run(rec), rec)
+    # The camera's odometry frame is offset from the world: only a correct anchoring at the
+    # filter's first pose brings the estimate onto the truth.
+    assert e_p < 0.01, f"position error {e_p:.4f} m >= 1 cm with exact sensors"
+    assert e_v < 0.01, f"velocity RMS {e_v:.4f} m/s >= 1 cm/s"
+    assert e_r < 0.3, f"attitude error {e_r:.3f}° >= 0.3° (sway accelerations bias tilt)"
+
+
+def test_proprioceptive_only(robot, rec) -> None:
+    res = FilterPipeline(robot, FrontendConfig(camera=False, **CFG)).run(rec)
+    e_p, e_v, _ = errors(res, rec)
+    assert CAMERA_OFF_WARNING in res.warnings, "camera-off warning missing"
+    assert e_v < 0.01, f"leg+IMU velocity RMS {e_v:.4f} m/s >= 1 cm/s"
+    assert e_p < 0.03, f"leg+IMU position error {e_p:.4f} m >= 3 cm after 10 s"
+
+
+def test_joint_velocity_from_finite_differences(robot) -> None:
+    rec = standing_recording(robot, duration=6.0, with_dq=False, with_camera=False)
+    res = FilterPipeline(robot, FrontendConfig(camera=False, **CFG)).run(rec)
+    _, e_v, _ = errors(res, rec)
+    assert e_v < 0.01, f"velocity RMS {e_v:.4f} m/s with dq from filtered differences"
+
+
+def test_multirate_and_lever_arm(robot) -> None:
+    # 400 Hz IMU, 100 Hz joints, 30 Hz camera: every stream associated by its own stamps.
+    rec = standing_recording(robot, duration=6.0, imu_rate=400, joint_rate=100, camera_rate=30)
+    e_p, e_v, _ = errors(FilterPipeline(robot, FrontendConfig(**CFG)).run(rec), rec)
+    assert e_p < 0.01 and e_v < 0.015, f"multi-rate errors {e_p:.4f} m, {e_v:.4f} m/s"
+
+
+def test_biped_normal_force_only_without_camera(robot) -> None:
+    biped = load_robot("aliengo", legs={"FL": "FL_foot", "RR": "RR_foot"})
+    rec = standing_recording(biped, duration=6.0, normal_force_only=True, with_camera=False)
+    assert rec.feet is not None and rec.feet.force is None
+    res = FilterPipeline(biped, FrontendConfig(**CFG)).run(rec)
+    _, e_v, _ = errors(res, rec)
+    assert res.contact.shape[1] == 2 and res.contact.all(), "biped stance not detected from fz"
+    assert e_v < 0.015, f"biped velocity RMS {e_v:.4f} m/s"
+
+
+def test_no_stance_gives_nan_leg_velocity(robot, rec) -> None:
+    assert rec.feet is not None and rec.feet.force is not None
+    force = rec.feet.force.copy()
+    lift = slice(1000, 1050)
+    force[lift] = 0.0  # every foot unloaded for 0.2 s
+    feet = dataclasses.replace(rec.feet, force=force)
+    res = FilterPipeline(robot, FrontendConfig(**CFG)).run(rec.replace(feet=feet))
+    assert not res.contact[lift].any(), "unloaded feet still in stance"
+    assert np.isnan(res.leg_velocity_b[lift]).all(), "leg velocity should be NaN without stance"
+    assert np.isfinite(res.velocity).all(), "filter velocity must stay finite"
+
+
+def test_missing_feet_leg_is_an_error(robot, rec) -> None:
+    assert rec.feet is not None and rec.feet.force is not None
+    feet = FeetStream(t_ns=rec.feet.t_ns, legs=("FL", "FR", "RL", "XX"), force=rec.feet.force)
+    bad = dataclasses.replace(rec, feet=feet, meta=dataclasses.replace(rec.meta, legs={}))
+    with pytest.raises(RecordingError, match="RR"):
+        FilterPipeline(robot, FrontendConfig()).run(bad)
+    with pytest.raises(RecordingError, match="torques"):
+        FilterPipeline(robot, FrontendConfig(contact={"mode": "torque"})).run(rec)
