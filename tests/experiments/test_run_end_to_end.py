@@ -196,3 +196,21 @@ def test_interrupted_run_leaves_nothing(
             _cfg(estimators=["camera"]), out=tmp_path / "a" / "r", recording=rec, quiet=True
         )
     assert list(tmp_path.iterdir()) == [], "no half-written results folder, no parents"
+
+
+def test_data_flag_reads_a_recording_from_disk(sim: Callable[..., Any], tmp_path: Path) -> None:
+    from muse_graph.io import save_recording
+
+    rec = sim("flat_trot", duration=10.0)
+    save_recording(rec, tmp_path / "log", "csv")
+    cfg = _cfg(estimators=["camera"], outputs={"figures": False})
+    res = run_experiment(cfg, data=tmp_path / "log", out=tmp_path / "r", quiet=True)
+    assert res.metrics["sequence"] == rec.meta.sequence, "the CSV recording was read"
+    direct = run_experiment(cfg, out=tmp_path / "r2", recording=rec, quiet=True)
+    a = res.metrics["estimators"]["camera"]["ate_trans_rmse_m"]
+    b = direct.metrics["estimators"]["camera"]["ate_trans_rmse_m"]
+    assert a == pytest.approx(b, rel=1e-9), "same numbers from disk as from memory"
+    saved = load_config(tmp_path / "r" / "config.yaml")
+    assert saved.dataset.path == tmp_path / "log" and saved.dataset.simulate is None, (
+        "--data is recorded in the resolved config"
+    )
