@@ -202,7 +202,7 @@ class LegOdometryConfig(StrictModel):
         0.01, ge=0, description="angular-rate noise propagated through the ω×p term, rad/s"
     )
     velocity_std_floor: float = Field(
-        0.02,
+        0.05,
         ge=0,
         description="per-leg model noise added to each leg's velocity (foot roll, impacts), m/s",
     )
@@ -219,6 +219,12 @@ class SlipConfig(StrictModel):
     )
     n_debounce: int = Field(
         3, ge=1, description="consecutive samples above v_slip before a leg is flagged"
+    )
+    v_slip_leave: float = Field(
+        0.05,
+        ge=0,
+        description="a slipping stance foot stays flagged until its horizontal speed falls below "
+        "this, m/s (capped at v_slip)",
     )
     slip_covariance_gain: float = Field(
         1e3,
@@ -270,7 +276,7 @@ class FusionConfig(StrictModel):
     """Kalman filter on world position and velocity (DESIGN §5.5)."""
 
     acc_noise_density: float = Field(
-        0.1,
+        0.03,
         gt=0,
         description="process noise of the input u = R f + g (accelerometer and attitude errors), "
         "m/s²/√Hz",
