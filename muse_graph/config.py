@@ -417,9 +417,11 @@ class BackendIsam2Config(StrictModel):
     relinearize_threshold: float = Field(
         0.01, gt=0, description="relinearize variables whose delta exceeds this"
     )
-    relinearize_skip: int = Field(1, ge=1, description="check relinearization every N updates")
+    relinearize_skip: int = Field(
+        10, ge=1, description="check relinearization every N updates (1: every update, slower)"
+    )
     final_iterations: int = Field(
-        5, ge=0, description="extra iSAM2 passes after the last keyframe (final estimate only)"
+        10, ge=0, description="extra iSAM2 passes after the last keyframe (final estimate only)"
     )
     factorization: Literal["cholesky", "qr"] = Field(
         "cholesky", description="linear solver: cholesky (fast) or qr (robust when ill-conditioned)"
