@@ -34,7 +34,7 @@ def sweep_cmd(
     """Run a parameter grid over recordings and seeds; finished runs are skipped (resumable)."""
     from rich.table import Table
 
-    from muse_graph.sweep.aggregate import summary_cells
+    from muse_graph.sweep.aggregate import short_names, summary_cells, value_text
     from muse_graph.sweep.driver import run_sweep
     from muse_graph.tables import table_console
 
@@ -51,11 +51,12 @@ def sweep_cmd(
     runs = res.plan.runs()
     if dry_run:
         table = Table(title=f"sweep {res.plan.name}: {len(runs)} runs -> {res.out_dir}")
-        for head in ("run_id", "recording", "seed", *res.plan.swept, "status"):
+        names = short_names(res.plan.swept)
+        for head in ("run_id", "recording", "seed", *names.values(), "status"):
             table.add_column(head)
         done = set(res.finished_before)
         for rid, p in runs.items():
-            cells = [str(p.params.get(k)) for k in res.plan.swept]
+            cells = [value_text(p.params.get(k)) for k in res.plan.swept]
             status = "finished" if rid in done else "to run"
             table.add_row(rid, p.recording, str(p.seed), *cells, status)
         console.print(table)

@@ -229,14 +229,14 @@ def _aggregate(result: SweepResult, spec: SweepSpec) -> None:
     )
     if result.summary:
         x = spec.x_key()
-        variant_keys = [k for v in spec.variants for k in v]
+        tied = spec.tied_keys(x) if x is not None else []
         fig = spec.figure
         result.files += write_sweep_figure(
             out / "figure",
             result.summary,
             spec.metrics,
             x,
-            line_keys(plan.swept, x, variant_keys),
+            line_keys(plan.swept, x, tied),
             fig.band,
             fig.log_x,
             fig.formats,

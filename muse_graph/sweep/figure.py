@@ -19,10 +19,9 @@ def _numeric(values: Sequence[Any]) -> bool:
     return all(isinstance(v, int | float) and not isinstance(v, bool) for v in values)
 
 
-def line_keys(swept: Sequence[str], x: str | None, variant_keys: Sequence[str]) -> list[str]:
-    """Swept keys that split lines: all but x, and, when x comes from the variants, the other
-    variant keys change together with x and so do not split lines."""
-    tied = set(variant_keys) if x in variant_keys else set()
+def line_keys(swept: Sequence[str], x: str | None, tied: Sequence[str] = ()) -> list[str]:
+    """Swept keys that split lines: all but x and the keys ``tied`` to it (they change
+    together with x, e.g. the other keys of its variant dimension)."""
     return [k for k in swept if k != x and k not in tied]
 
 

@@ -32,8 +32,10 @@ ID_LENGTH = 12
 class RunPoint:
     """One row group of the sweep: a recording (and seed) under one set of swept values.
 
-    params: swept key -> value as written in the sweep file. config: the validated config dict
-    that is run (absolute dataset path). run_id: hash of the config (see the module docstring).
+    params: every swept key -> its value in the run's config (the value the point sets, or the
+    default it leaves; None for a simulator option left at the scenario's value). config: the
+    validated config dict that is run (absolute dataset path). run_id: hash of the config (see
+    the module docstring).
     """
 
     run_id: str
@@ -92,6 +94,16 @@ def set_key(data: dict[str, Any], key: str, value: Any) -> None:
             raise ConfigError(f"sweep key {key}: '{p}' is not a section")
         node = nxt
     node[parts[-1]] = copy.deepcopy(value)
+
+
+def get_key(data: Mapping[str, Any], key: str, default: Any = None) -> Any:
+    """The value at ``a.b.c`` in a nested dict, or ``default`` where the path does not exist."""
+    node: Any = data
+    for p in key.split("."):
+        if not isinstance(node, Mapping) or p not in node:
+            return default
+        node = node[p]
+    return node
 
 
 def _base_config(spec: SweepSpec, sweep_dir: Path) -> tuple[dict[str, Any], Path | None]:
@@ -153,11 +165,17 @@ def _recording_datasets(
 
 
 def _points(spec: SweepSpec) -> list[dict[str, Any]]:
-    """Override maps: the grid's cartesian product, each combined with every variant."""
+    """Override maps: the cartesian product of the grid's values and the variant dimensions."""
     keys = list(spec.grid)
-    combos = [dict(zip(keys, vals, strict=True)) for vals in itertools.product(*spec.grid.values())]
-    variants = spec.variants or [{}]
-    return [{**c, **v} for c in combos for v in variants]
+    axes: list[list[dict[str, Any]]] = [[{k: v} for v in spec.grid[k]] for k in keys]
+    axes += spec.variant_dims()
+    points = []
+    for combo in itertools.product(*axes):
+        point: dict[str, Any] = {}
+        for part in combo:
+            point.update(part)
+        points.append(point)
+    return points
 
 
 def _check_simulate(cfg: Config, where: str) -> None:
@@ -214,5 +232,7 @@ def plan_sweep(spec: SweepSpec, sweep_dir: Path) -> SweepPlan:
             if run_id not in checked:
                 _check_simulate(cfg, where)
                 checked.add(run_id)
-            plan.points.append(RunPoint(run_id, label, seed, dict(params), run_cfg))
+            # Table values as run: a key a point leaves at its default shows that default.
+            shown = {k: get_key(run_cfg, k, params.get(k)) for k in plan.swept}
+            plan.points.append(RunPoint(run_id, label, seed, shown, run_cfg))
     return plan

@@ -8,8 +8,8 @@ A sweep YAML (see ``configs/sweeps/``)::
       estimators: [filter, isam2]
     grid:                               # cartesian product of every key's values
       frontend.slip.v_slip: [0.1, 0.2, 0.4]
-    variants:                           # and/or a list of override maps (times the grid)
-      - {frontend.slip.enabled: false}
+    variants:                           # and/or override maps whose keys change together
+      - {frontend.slip.enabled: false}  # (one list, or named lists combined with each other)
     recordings:                         # default: the base config's own dataset
       - simulate: {scenario: rocks_slippery_trot, duration: 25}
         seeds: [0, 1, 2]
@@ -115,9 +115,10 @@ class SweepSpec(StrictModel):
     grid: dict[str, list[Any]] = Field(
         default_factory=dict, description="key.path: [values]; every combination is run"
     )
-    variants: list[dict[str, Any]] = Field(
+    variants: list[dict[str, Any]] | dict[str, list[dict[str, Any]]] = Field(
         default_factory=list,
-        description="list of override maps, each combined with every grid point",
+        description="override maps whose keys change together, each combined with every grid "
+        "point: one list, or named lists (dimensions) combined with each other",
     )
     recordings: list[RecordingSpec] | None = Field(
         None, min_length=1, description="recordings to run on; default: the base's dataset"
@@ -131,13 +132,25 @@ class SweepSpec(StrictModel):
     run_figures: bool = Field(False, description="let each run write its own figures too")
     figure: FigureSpec = Field(default_factory=FigureSpec, description="the sweep figure")
 
-    @field_validator("set", "variants", "grid")
+    @field_validator("set", "grid")
     @classmethod
-    def _keys(cls, v: Any) -> Any:
-        maps = v if isinstance(v, list) else [v]
-        for m in maps:
-            for k in m:
-                _check_key(k)
+    def _keys(cls, v: dict[str, Any]) -> dict[str, Any]:
+        for k in v:
+            _check_key(k)
+        return v
+
+    @field_validator("variants")
+    @classmethod
+    def _variant_keys(cls, v: Any) -> Any:
+        dims = list(v.items()) if isinstance(v, dict) else [("variants", v)]
+        for name, maps in dims:
+            if isinstance(v, dict) and not maps:
+                raise ValueError(f"variant dimension {name!r} has no entries")
+            for m in maps:
+                if not m:
+                    raise ValueError(f"an entry of {name!r} sets no key")
+                for k in m:
+                    _check_key(k)
         return v
 
     @field_validator("grid")
@@ -171,16 +184,33 @@ class SweepSpec(StrictModel):
         swept = self.swept_keys()
         if self.figure.x is not None and self.figure.x not in swept:
             raise ValueError(
-                f"figure.x {self.figure.x!r} is not a swept key (swept: {', '.join(swept)})"
+                f"figure.x {self.figure.x!r} is not a swept key "
+                f"(swept: {', '.join(swept) or 'nothing'})"
             )
         return self
+
+    def variant_dims(self) -> list[list[dict[str, Any]]]:
+        """The variant dimensions: each a list of override maps whose keys change together."""
+        if isinstance(self.variants, dict):
+            return [list(d) for d in self.variants.values()]
+        return [list(self.variants)] if self.variants else []
 
     def swept_keys(self) -> list[str]:
         """Grid keys, then variant keys in order of first appearance."""
         keys = list(self.grid)
-        for v in self.variants:
-            keys.extend(k for k in v if k not in keys)
+        for dim in self.variant_dims():
+            for v in dim:
+                keys.extend(k for k in v if k not in keys)
         return keys
+
+    def tied_keys(self, key: str) -> list[str]:
+        """The keys that change together with ``key`` (its variant dimension; itself for a
+        grid key)."""
+        for dim in self.variant_dims():
+            keys = list(dict.fromkeys(k for v in dim for k in v))
+            if key in keys:
+                return keys
+        return [key]
 
     def x_key(self) -> str | None:
         """The figure's x-axis key (None when nothing is swept)."""
