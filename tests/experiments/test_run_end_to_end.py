@@ -214,3 +214,15 @@ def test_data_flag_reads_a_recording_from_disk(sim: Callable[..., Any], tmp_path
     assert saved.dataset.path == tmp_path / "log" and saved.dataset.simulate is None, (
         "--data is recorded in the resolved config"
     )
+
+
+def test_evaluation_estimators_limits_scoring(sim: Callable[..., Any], tmp_path: Path) -> None:
+    rec = sim("flat_trot", duration=10.0)
+    cfg = _cfg(
+        estimators=["camera"], evaluation={"estimators": ["filter"]}, outputs={"figures": False}
+    )
+    res = run_experiment(cfg, out=tmp_path / "r", recording=rec, quiet=True)
+    cam = res.metrics["estimators"]["camera"]
+    assert cam["ate_trans_rmse_m"] is None, "camera ran but was not asked to be scored"
+    assert cam["runtime_s"] > 0, "its timing is still reported"
+    assert (tmp_path / "r" / "trajectories" / "camera.tum").exists(), "and its trajectory written"
