@@ -1,0 +1,120 @@
+"""Issue 5 acceptance on simulated recordings (the session ``sim`` fixture).
+
+Durations are shortened to keep the suite fast (noise-off tracking: 20 s instead of 60 s; the
+60 s figures are measured by benchmarks/bench_frontend.py). The static test uses the full 300 s.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from muse_graph.config import FrontendConfig
+from muse_graph.frontend import FilterPipeline, FilterResult
+from muse_graph.frontend.slip import precision_recall
+from muse_graph.geometry import quat_to_rot, rot_to_rotvec
+from muse_graph.metrics import Trajectory, ate
+from muse_graph.robot import load_robot
+
+SCENARIOS = ["static", "flat_trot", "stairs_crawl", "rocks_slippery_trot", "long_trot"]
+_cache: dict[tuple[Any, ...], FilterResult] = {}
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("aliengo")
+
+
+def run(robot, rec, key, **cfg) -> FilterResult:
+    k = (key, repr(sorted(cfg.items())))
+    if k not in _cache:
+        _cache[k] = FilterPipeline(robot, FrontendConfig(**cfg)).run(rec)
+    return _cache[k]
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
+    rec = sim(scenario, duration=20.0, noise=False)
+    res = run(robot, rec, (scenario, 20.0, False))
+    # The filter's world is its own initial pose: SE3-align as the evaluation does; a static
+    # robot's positions coincide (SE3 undetermined), so there the first poses are aligned.
+    align = "origin" if scenario == "static" else "se3"
+    err = ate(Trajectory.from_groundtruth(rec), res.to_trajectory(), align=align)
+    rmse = float(err.stats["rmse"])
+    assert rmse < 0.01, f"{scenario}: noise-off ATE RMSE {rmse:.4f} m >= 1 cm"
+
+
+@pytest.mark.parametrize("scenario", SCENARIOS)
+def test_noise_off_proprioceptive_velocity(sim, robot, scenario) -> None:
+    rec = sim(scenario, duration=20.0, noise=False)
+    res = run(robot, rec, (scenario, 20.0, False), camera=False)
+    assert rec.groundtruth is not None and rec.groundtruth.velocity is not None
+    assert rec.feet is not None and rec.feet.gt_slip is not None
+    # Compare world velocities in the true world: rotate by the initial heading offset.
+    R0 = quat_to_rot(rec.groundtruth.quat[0]) @ quat_to_rot(res.quat[0]).T
+    v = res.velocity @ R0.T
+    ok = ~rec.feet.gt_slip.any(axis=1)
+    e = np.linalg.norm(v - rec.groundtruth.velocity, axis=1)[ok]
+    rms = float(np.sqrt(np.mean(e**2)))
+    assert rms < 0.02, f"{scenario}: proprioceptive velocity RMS {rms:.4f} m/s >= 2 cm/s"
+
+
+def test_slip_detection_precision_recall(sim, robot) -> None:
+    rec = sim("rocks_slippery_trot", duration=30.0)
+    assert rec.feet is not None and rec.feet.gt_slip is not None
+    assert rec.feet.gt_slip.any(), "scenario has no labelled slips"
+    # The simulator draws peak slip speeds in 0.1-0.5 m/s with 0.04 s ramps, so a 0.15 m/s
+    # threshold cannot see about a fifth of the labelled samples: use 0.1 m/s here.
+    res = run(robot, rec, ("rocks", 30.0, True), camera=False, slip={"v_slip": 0.1})
+    p, r = precision_recall(res.slip, rec.feet.gt_slip)
+    assert p >= 0.9, f"slip precision {p:.3f} < 0.9"
+    assert r >= 0.8, f"slip recall {r:.3f} < 0.8"
+
+
+@pytest.mark.slow
+def test_static_attitude_bias_and_nees(sim, robot) -> None:
+    # Accelerometer bias zero (0.05 m/s² is a 0.29° tilt); camera white noise only (no drift)
+    # and exact ground truth, so the filter's own consistency is what is measured.
+    rec = sim(
+        "static",
+        duration=300.0,
+        acc_bias_zero=True,
+        camera_yaw_drift_rate=0.0,
+        camera_drift_fraction=0.0,
+        camera_vertical_drift=0.0,
+        gt_rotation_noise=0.0,
+        gt_position_noise=0.0,
+    )
+    noise = rec.meta.extra["imu_noise"]
+    cam_rot = rec.meta.extra["simulation"]["camera_noise"]["rotation"]
+    rate = 1e9 / float(np.median(np.diff(rec.imu.t_ns)))
+    g = rec.meta.gravity
+    attitude = {
+        "q_att": noise["gyro_noise_density"] ** 2,
+        "q_bias": noise["gyro_bias_rw"] ** 2,
+        "r_acc": noise["acc_noise_density"] ** 2 * rate / g**2,
+        "r_mag_camera": cam_rot**2,
+        "p0_bias": 0.005**2 / 3,  # the simulator's initial gyro-bias norm spread on 3 axes
+    }
+    res = FilterPipeline(robot, FrontendConfig(attitude=attitude)).run(rec)
+    R_gt = quat_to_rot(rec.groundtruth.quat)
+    R_e = quat_to_rot(res.quat)
+    # Body-frame error δθ with R_true = R_est Exp(δθ); the filter's heading is anchored at its
+    # start (yaw 0): remove that world-yaw offset, measured at the first sample.
+    off = rot_to_rotvec(R_gt[0] @ R_e[0].T)[2]
+    Rz = np.array([[np.cos(off), -np.sin(off), 0], [np.sin(off), np.cos(off), 0], [0, 0, 1]])
+    E = rot_to_rotvec(np.einsum("nji,njk->nik", Rz @ R_e, R_gt))
+    late = slice(len(E) - 2500, None)  # the last 10 s
+    tilt = np.degrees(np.abs(E[late, :2])).max()
+    assert tilt < 0.1, f"roll/pitch error {tilt:.3f}° >= 0.1° at the end of 300 s"
+    # Static base: the mean gyro reading over the last 20 s is the true bias (noise averages).
+    omega_b = rec.imu.gyro @ rec.meta.T_b_imu[:3, :3].T
+    truth = omega_b[-5000:].mean(axis=0)
+    rel = np.abs(res.gyro_bias[-1] - truth) / np.abs(truth)
+    assert (rel[:2] < 0.1).all(), f"gyro bias {res.gyro_bias[-1]} vs {truth}: off by {rel}"
+    assert rel[2] < 0.1, f"yaw gyro bias with camera off by {rel[2]:.2%}"
+    sel = slice(2500, None)
+    nees = np.einsum("ni,nij,nj->n", E[sel], np.linalg.inv(res.cov_att[sel]), E[sel]).mean()
+    assert 0.9 <= nees <= 9.0, f"attitude NEES mean {nees:.2f} outside [0.3, 3] x 3"
