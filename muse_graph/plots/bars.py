@@ -48,8 +48,10 @@ def plot_metric_bars(
             ncol=min(len(names), per_row),
             frameon=False,
         )
-    if max((len(g) for g in groups), default=0) * len(groups) > 8 * width_in:
-        ax.tick_params(axis="x", labelrotation=25)  # long group names would overlap
+    # ~0.055 in per character at 6.5 pt: rotate only when a name is wider than its slot.
+    slot_in = 0.85 * width_in / max(len(groups), 1)
+    if max((len(g) for g in groups), default=0) * 0.055 > 0.9 * slot_in:
+        ax.tick_params(axis="x", labelrotation=25)
         for label in ax.get_xticklabels():
             label.set_horizontalalignment("right")
     return names

@@ -85,7 +85,8 @@ def plot_xyz_with_tables(
             ax.tick_params(labelbottom=False)
         axes[comp] = ax
     axes["z"].set_xlabel("time [s]")
-    axes["x"].legend(loc="lower left", bbox_to_anchor=(0.0, 1.02), ncol=3, frameon=False)
+    if series:
+        axes["x"].legend(loc="lower left", bbox_to_anchor=(0.0, 1.02), ncol=3, frameon=False)
     if n_tab:
         sub = gs[:, 1].subgridspec(n_tab, 1)
         for k, table in enumerate(tables):

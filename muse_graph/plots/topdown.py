@@ -29,4 +29,5 @@ def plot_topdown(ax: Axes, series: Mapping[str, F64]) -> None:
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(True)
-    ax.legend(loc="best", frameon=False)
+    if series:
+        ax.legend(loc="best", frameon=False)
