@@ -75,6 +75,7 @@ def dask_executor(
                     threads_per_worker=1,
                     processes=processes,
                     host="127.0.0.1",
+                    protocol="tcp://",  # loopback TCP for threads too (not the in-process comm)
                     dashboard_address=None,
                 )
             )
