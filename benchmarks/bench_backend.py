@@ -13,7 +13,7 @@ import pstats
 import resource
 import time
 
-from muse_graph.backend import build_problem
+from muse_graph.backend import SmootherError, build_problem
 from muse_graph.backend.solvers import solve_batch, solve_fixed_lag, solve_isam2
 from muse_graph.config import Config
 from muse_graph.frontend.pipeline import FilterPipeline
@@ -92,14 +92,25 @@ def fixed_lag_memory(duration: float = 600.0) -> None:
         if "2min" not in rss and problem.kf_t_ns[k] >= two_min:
             rss["2min"] = _rss_mb()
 
+    last = {"k": 0}
+
+    def sample_last(k: int) -> None:
+        sample(k)
+        last["k"] = k
+        rss["end"] = _rss_mb()
+
     t = time.process_time()
-    r = solve_fixed_lag(problem, bc, 0.0, sample)
-    rss["end"] = _rss_mb()
+    try:
+        r = solve_fixed_lag(problem, bc, 0.0, sample_last)
+        done = f"({duration / r.solve_s:.1f}x real time by wall)"
+    except SmootherError as err:
+        done = f"STOPPED at keyframe {last['k']}: {err}"
+    end_s = float(problem.kf_t_ns[last["k"]] - problem.kf_t_ns[0]) * 1e-9
     print(
         f"fixed-lag on long_trot {duration:.0f} s ({problem.kf_idx.size} keyframes): RSS at "
-        f"minute 2 {rss['2min']:.0f} MB, at the end {rss['end']:.0f} MB, ratio "
-        f"{rss['end'] / rss['2min']:.3f}; CPU {time.process_time() - t:.1f} s "
-        f"({duration / r.solve_s:.1f}x real time by wall)"
+        f"minute 2 {rss.get('2min', float('nan')):.0f} MB, at {end_s:.0f} s {rss['end']:.0f} MB, "
+        f"ratio {rss['end'] / rss.get('2min', float('nan')):.3f}; "
+        f"CPU {time.process_time() - t:.1f} s {done}"
     )
 
 

@@ -124,6 +124,9 @@ def _guarded_update(
         except RuntimeError as err:
             k, msg = _failure(problem, err, where)
             last_err = err
+        except IndexError as err:
+            # The key already left the fixed-lag window: it cannot be re-constrained there.
+            raise SmootherError(f"{msg}; recovery impossible ({err})") from None
     raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from last_err
 
 
