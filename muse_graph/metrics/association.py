@@ -4,8 +4,10 @@ evo (``sync.associate_trajectories``) walks the trajectory with fewer poses (the
 both have the same count) and, for each of its stamps, takes the nearest stamp of the other
 within ``max_diff``; on a tie the earlier stamp wins. A pose of the longer trajectory may be
 used twice. ``offset`` is added to the estimate's stamps for matching only; every returned pose
-keeps its own stamp. Stamps are compared in integer ns here, so exact ties stay exact (evo
-compares float seconds, which can differ within ~1 µs of a tie or of ``max_diff`` itself).
+keeps its own stamp. Stamps are compared as evo compares them: float seconds equal to what
+parsing our TUM files gives (``t_ns / 1e9``, correctly rounded), with the offset applied to the
+longer trajectory's stamps. Two stamps that tie exactly in ns (200 Hz against 250 Hz) may
+therefore break either way, by float rounding, exactly as in ``evo_ape``.
 """
 
 from __future__ import annotations
@@ -19,33 +21,35 @@ from muse_graph.metrics.errors import MetricsError
 from muse_graph.metrics.trajectory import Trajectory
 
 I64 = NDArray[np.int64]
+F64 = NDArray[np.float64]
 Method = Literal["nearest", "interpolate"]
 
 MIN_PAIRS = 3  # fewer associated poses cannot support an alignment or a meaningful statistic
 
 
-def _seconds_to_ns(x: float) -> int:
-    return round(float(x) * 1e9)
+def seconds(t_ns: I64) -> F64:
+    """Float seconds (N,) of int64 ns stamps, equal to parsing their exact decimal TUM text."""
+    return np.asarray(t_ns, dtype=np.int64) / 1e9
 
 
 def match_nearest(
-    short_ns: I64, long_ns: I64, max_diff_ns: int
+    short_s: F64, long_s: F64, max_diff: float
 ) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Indices (i_short, i_long) pairing each short stamp with the nearest long stamp.
 
-    short_ns (M,), long_ns (K,) sorted int64 ns. A pair needs |Δt| <= max_diff_ns; a tie goes to
-    the earlier long stamp. Short stamps without a partner are dropped.
+    short_s (M,), long_s (K,) sorted float seconds. A pair needs |Δt| <= max_diff s; a tie goes
+    to the earlier long stamp. Short stamps without a partner are dropped. The float operations
+    are evo 1.38.1's ``matching_time_indices``, vectorized, so ties round the same way.
     """
-    if long_ns.size == 0 or short_ns.size == 0:
+    if long_s.size == 0 or short_s.size == 0:
         empty = np.zeros(0, dtype=np.intp)
         return empty, empty
-    idx = np.minimum(np.searchsorted(long_ns, short_ns, side="right"), long_ns.size - 1)
-    diff_ub = long_ns[idx] - short_ns  # <= 0 only when the stamp lies at/after the last one
-    big = np.iinfo(np.int64).max
-    diff_lb = np.where(idx > 0, short_ns - long_ns[np.maximum(idx - 1, 0)], big)
-    in_range = (short_ns >= long_ns[0] - max_diff_ns) & (short_ns <= long_ns[-1] + max_diff_ns)
-    take_ub = (diff_ub <= max_diff_ns) & (diff_ub < diff_lb)
-    take_lb = ~take_ub & (diff_lb <= max_diff_ns) & (diff_lb <= diff_ub)
+    idx = np.minimum(np.searchsorted(long_s, short_s, side="right"), long_s.size - 1)
+    diff_ub = long_s[idx] - short_s
+    diff_lb = np.where(idx > 0, short_s - long_s[np.maximum(idx - 1, 0)], np.inf)
+    in_range = (short_s >= long_s[0] - max_diff) & (short_s <= long_s[-1] + max_diff)
+    take_ub = (diff_ub <= max_diff) & (diff_ub < diff_lb)
+    take_lb = ~take_ub & (diff_lb <= max_diff) & (diff_lb <= diff_ub)
     ok = in_range & (take_ub | take_lb)
     i_long = np.where(take_ub, idx, idx - 1)[ok]
     return np.flatnonzero(ok), i_long.astype(np.intp)
@@ -70,21 +74,20 @@ def associate(
     """
     if max_diff < 0:
         raise MetricsError(f"max_diff must be >= 0 s, got {max_diff}")
-    md = _seconds_to_ns(max_diff)
-    off = _seconds_to_ns(offset)
-    est_t = est.t_ns + off
+    ref_s, est_s = seconds(ref.t_ns), seconds(est.t_ns)
     if method == "interpolate":
-        i_est, _ = match_nearest(est_t, ref.t_ns, md)
+        i_est, _ = match_nearest(est_s + offset, ref_s, max_diff)
         _check(ref, est, i_est.size, max_diff, offset, min_pairs)
-        t_ref = np.clip(est_t[i_est], ref.t_ns[0], ref.t_ns[-1])
+        t_ref = np.clip(est.t_ns[i_est] + round(offset * 1e9), ref.t_ns[0], ref.t_ns[-1])
         ref_i = ref.interpolate(t_ref) if len(ref) > 1 else ref.take(np.zeros_like(i_est))
         return ref_i, est.take(i_est)
     if method != "nearest":
         raise MetricsError(f"association method must be 'nearest' or 'interpolate', got {method!r}")
+    # evo walks the shorter trajectory and shifts the longer one's stamps by ±offset.
     if len(est) > len(ref):
-        i_ref, i_est = match_nearest(ref.t_ns, est_t, md)
+        i_ref, i_est = match_nearest(ref_s, est_s + offset, max_diff)
     else:
-        i_est, i_ref = match_nearest(est_t, ref.t_ns, md)
+        i_est, i_ref = match_nearest(est_s, ref_s - offset, max_diff)
     _check(ref, est, i_est.size, max_diff, offset, min_pairs)
     return ref.take(i_ref), est.take(i_est)
 

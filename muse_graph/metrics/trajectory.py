@@ -208,8 +208,8 @@ class Trajectory:
 
     @property
     def t_s(self) -> F64:
-        """Timestamps (N,) in float seconds (loses sub-µs precision at Unix epochs)."""
-        return self.t_ns.astype(np.float64) * 1e-9
+        """Timestamps (N,), float s, equal to parsing our TUM text (sub-µs loss at epochs)."""
+        return self.t_ns / 1e9
 
     @property
     def rotations(self) -> F64:

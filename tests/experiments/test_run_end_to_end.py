@@ -97,16 +97,7 @@ def _evo_rmse(tool: str, *args: str) -> float:
     return float(match.group(1))
 
 
-CAMERA_TIES = pytest.mark.xfail(
-    strict=True,
-    reason="camera (200 Hz) vs ground truth (250 Hz) stamps tie exactly every 20 ms; metrics "
-    "breaks exact-ns ties toward the earlier stamp, evo compares float seconds",
-)
-
-
-@pytest.mark.parametrize(
-    "name", ["filter", "isam2", "batch", "fixed_lag", pytest.param("camera", marks=CAMERA_TIES)]
-)
+@pytest.mark.parametrize("name", ["filter", "isam2", "batch", "fixed_lag", "camera"])
 def test_tum_files_give_evo_ape_of_metrics_json(run: RunResult, name: str) -> None:
     traj = run.out_dir / "trajectories"
     got = _evo_rmse(

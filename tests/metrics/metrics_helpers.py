@@ -77,7 +77,7 @@ def noisy_copy(
 
 def to_evo(traj: Trajectory) -> PoseTrajectory3D:
     """The same poses as an evo trajectory (stamps in float seconds)."""
-    return PoseTrajectory3D(traj.positions.copy(), traj.quats.copy(), traj.t_ns * 1e-9)
+    return PoseTrajectory3D(traj.positions.copy(), traj.quats.copy(), traj.t_ns / 1e9)
 
 
 def evo_associated_aligned(

@@ -57,8 +57,8 @@ def test_association_matches_evo(case: str) -> None:
     r_evo, e_evo = sync.associate_trajectories(to_evo(ref), to_evo(est), max_diff=0.01)
     r, e = associate(ref, est, max_diff=0.01)
     assert len(r) == r_evo.num_poses, f"{case}: {len(r)} pairs, evo found {r_evo.num_poses}"
-    assert np.array_equal(r.t_ns * 1e-9, r_evo.timestamps), f"{case}: reference stamps differ"
-    assert np.array_equal(e.t_ns * 1e-9, e_evo.timestamps), f"{case}: estimate stamps differ"
+    assert np.array_equal(r.t_ns / 1e9, r_evo.timestamps), f"{case}: reference stamps differ"
+    assert np.array_equal(e.t_ns / 1e9, e_evo.timestamps), f"{case}: estimate stamps differ"
     assert np.abs(np.diff(r.t_ns - e.t_ns)).max() > 0, f"{case}: jitter expected in the test data"
 
 
@@ -121,7 +121,7 @@ def test_interpolated_association_matches_evo() -> None:
         to_evo(ref), to_evo(est), max_diff=0.01, sync_method=SyncMethod.interpolation
     )
     r, e = associate(ref, est, max_diff=0.01, method="interpolate")
-    assert np.array_equal(e.t_ns * 1e-9, e_evo.timestamps), "interpolation: estimate stamps"
+    assert np.array_equal(e.t_ns / 1e9, e_evo.timestamps), "interpolation: estimate stamps"
     dp = np.abs(r.positions - r_evo.positions_xyz).max()
     assert dp < TOL, f"interpolated reference positions differ from evo by {dp:.3g} m"
     dq = np.minimum(
@@ -177,3 +177,18 @@ def test_nearest_matching_equals_evo_including_ties(a: list[int], b: list[int], 
         want_r, want_e = ref_t[i_l], est_t[i_s]
     assert r.t_ns.tolist() == want_r.tolist(), "reference side of the matches differs from evo"
     assert e.t_ns.tolist() == want_e.tolist(), "estimate side of the matches differs from evo"
+
+
+@pytest.mark.parametrize("epoch_ns", [0, 1_700_000_000_123_456_789])
+def test_multi_rate_ties_break_like_evo_reading_tum(epoch_ns: int) -> None:
+    """200 Hz against 250 Hz stamps tie exactly in ns every 20 ms; evo sees float seconds parsed
+    from the TUM text, so each tie breaks by float rounding. Ours must pick the same poses."""
+    ref_t = epoch_ns + np.arange(0, 2_000) * 4_000_000  # 250 Hz
+    est_t = epoch_ns + np.arange(0, 1_600) * 5_000_000 + 2_000_000  # 200 Hz, ties at odd 2 ms
+    ident = np.array([1.0, 0.0, 0.0, 0.0])
+    ref = Trajectory(ref_t, np.zeros((ref_t.size, 3)), np.tile(ident, (ref_t.size, 1)))
+    est = Trajectory(est_t, np.zeros((est_t.size, 3)), np.tile(ident, (est_t.size, 1)))
+    r, e = associate(ref, est, max_diff=0.01)
+    i_s, i_l = sync.matching_time_indices(est_t / 1e9, ref_t / 1e9, 0.01)
+    assert e.t_ns.tolist() == est_t[i_s].tolist(), "estimate poses kept differ from evo"
+    assert r.t_ns.tolist() == ref_t[i_l].tolist(), "tie-breaking on 200/250 Hz stamps differs"
