@@ -199,7 +199,7 @@ def project_so3(M):
             for j in range(3):
                 d = max(d, abs(Xn[i, j] - X[i, j]))
         X = Xn
-        if d < 1e-15:
+        if d < 1e-13:
             break
     return X
 

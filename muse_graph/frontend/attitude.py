@@ -59,12 +59,12 @@ def _unit(v):
 
 
 @njit(cache=True)
-def nlo_innovation(R, f_b, m_b, m_n):
+def nlo_innovation(R, f_b, m_b, m_n, use_m=True):
     """J (3, 3) = Σ_i (v_i^n − R v_i^b)(v_i^b)^T over the pairs {v1, v3, v4} (DESIGN §5.4).
 
     f_b, m_b: (3,) measured in the base (any length); m_n: (3,) world reference of m.
     v1 = unit(f), v3 = unit(v1 × v2), v4 = unit(v1 × (v1 × v2)) in each frame; when f and m are
-    parallel only the v1 pair is used.
+    parallel, or without a real pseudo-magnetometer (use_m False), only the v1 pair is used.
     """
     v1b = _unit(f_b)
     v1n = np.zeros(3)
@@ -73,7 +73,7 @@ def nlo_innovation(R, f_b, m_b, m_n):
     add_outer3(J, v1n - mv3(R, v1b), v1b)
     c_b = cross(v1b, _unit(m_b))
     c_n = cross(v1n, _unit(m_n))
-    if math.sqrt(dot3(c_b, c_b)) > 1e-6 and math.sqrt(dot3(c_n, c_n)) > 1e-6:
+    if use_m and math.sqrt(dot3(c_b, c_b)) > 1e-6 and math.sqrt(dot3(c_n, c_n)) > 1e-6:
         v3b = _unit(c_b)
         v3n = _unit(c_n)
         v4b = _unit(cross(v1b, v3b))
@@ -84,18 +84,21 @@ def nlo_innovation(R, f_b, m_b, m_n):
 
 
 @njit(cache=True)
-def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max):
+def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
     """One NLO step; returns (R_new (3, 3) on SO(3), b_new (3,) saturated to ±b_max per axis).
 
     R: (3, 3) R_wb; b: (3,) gyro bias, rad/s; omega: (3,) gyro in base over the step, rad/s;
     f_b, m_b: (3,) base-frame measurements; m_n: (3,) world reference of m; dt: s.
+    use_m: m_b is a real measurement (the camera). A self-referenced m_b (camera off) holds no
+    heading information, and its v3, v4 pairs built with the measured f would turn gait
+    accelerations into heading and yaw-bias errors, so only the gravity pair is used then.
     R̂⁻ = R̂ Exp((ω − b̂) dt); R̂ ← proj_SO3(R̂⁻ + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), with J and
     σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous).
     """
     # Propagate first, then correct with this step's measurements (both taken at the new stamp),
     # so an exact rotation is tracked without a one-step lag.
     R_pred = mm3(R, exp_so3((omega - b) * dt))
-    J = nlo_innovation(R_pred, f_b, m_b, m_n)
+    J = nlo_innovation(R_pred, f_b, m_b, m_n, use_m)
     A = mtm3(R_pred, J)
     sigma = np.empty(3)
     sigma[0] = 0.5 * (A[2, 1] - A[1, 2])

@@ -114,7 +114,9 @@ def run_filter(
             w_mid = 0.5 * (omega[k - 1] + omega[k])
             cam_mag = anchor >= 0 and mag_ok[k]
             m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
-            R_new, b_new = nlo_step(R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max)
+            R_new, b_new = nlo_step(
+                R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag
+            )
             q_new = quat_continuous(R_new, q_bar)
             fresh = cam_mag and mag_fresh[k]
             z_f = f_b[k] / np.sqrt(dot3(f_b[k], f_b[k]))

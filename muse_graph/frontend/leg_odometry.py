@@ -20,10 +20,13 @@ F64 = NDArray[np.float64]
 def leg_velocities(p: F64, J: F64, v: F64, omega_b: F64) -> F64:
     """Per-leg base velocity v_b,ℓ = −(J_ℓ v + ω_b × p_ℓ), (N, L, 3) m/s in base.
 
-    p: (N, L, 3) foot positions in base, m; J: (N, L, 3, nv) foot Jacobians; v: (N, nv) joint
-    velocities; omega_b: (N, 3) base angular rate in base, rad/s.
+    p: (N, L, 3) foot positions in base, m; J: (N, L, 3, n) foot Jacobians; v: (N, n) joint
+    velocities, or (N, L, n) per leg when J holds only each leg's own joint columns;
+    omega_b: (N, 3) base angular rate in base, rad/s.
     """
-    jv = np.einsum("nlij,nj->nli", J, v)
+    if v.ndim == 2:
+        v = np.broadcast_to(v[:, None, :], (v.shape[0], J.shape[1], v.shape[1]))
+    jv = np.matmul(J, v[..., None])[..., 0]
     return -(jv + np.cross(omega_b[:, None, :], p))
 
 
@@ -35,9 +38,9 @@ def leg_covariances(
     Encoder velocity noise σ_dq propagated through J (σ_dq² J J^T), gyro noise through the ω×p
     term (σ_ω² S(p) S(p)^T = σ_ω² (|p|² I − p p^T)), plus an isotropic model-error floor.
     """
-    cov = joint_velocity_std**2 * np.einsum("nlik,nljk->nlij", J, J)
-    pp = np.einsum("nli,nlj->nlij", p, p)
-    p2 = np.einsum("nli,nli->nl", p, p)[..., None, None]
+    cov = joint_velocity_std**2 * np.matmul(J, np.swapaxes(J, -1, -2))
+    pp = p[..., :, None] * p[..., None, :]
+    p2 = np.sum(p * p, axis=-1)[..., None, None]
     eye = np.eye(3)
     cov += gyro_std**2 * (p2 * eye - pp) + floor_std**2 * eye
     return cov

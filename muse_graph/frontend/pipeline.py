@@ -8,7 +8,6 @@ is applied at the first IMU stamp at or after it, extrapolated to that stamp wit
 
 from __future__ import annotations
 
-import itertools
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -98,14 +97,10 @@ def map_camera(
     mag_ok = has & (age <= timeout_s)
     mag_b = R[:, 0, :]  # R_ob^T x_o = first row of R_ob
     t0 = t_imu[0]
-    edges = np.concatenate(
-        [[t0], cam.t_ns[(cam.t_ns >= t0) & (cam.t_ns <= t_imu[-1])], [t_imu[-1]]]
-    )
-    gaps = [
-        ((a - t0) * 1e-9, (b - t0) * 1e-9)
-        for a, b in itertools.pairwise(edges)
-        if (b - a) * 1e-9 > gap_s
-    ]
+    inside = cam.t_ns[(cam.t_ns >= t0) & (cam.t_ns <= t_imu[-1])]
+    edges = np.concatenate([[t0], inside, [t_imu[-1]]])
+    big = np.flatnonzero(np.diff(edges) * 1e-9 > gap_s)
+    gaps = [((edges[i] - t0) * 1e-9, (edges[i + 1] - t0) * 1e-9) for i in big]
     return _Camera(ok, p, R, v_ob[jj], mag_b, mag_ok, gaps)
 
 
@@ -212,6 +207,13 @@ class FilterPipeline:
                 cone = friction_cone_violation(force, cfg.slip.mu) & contact
 
         lo = cfg.leg_odometry
+        # Only each leg's own joints move its foot: keep those Jacobian columns (N, L, 3, n_l).
+        cols = [list(robot.leg_v_indices(leg)) for leg in legs]
+        if len({len(c) for c in cols}) == 1:
+            J = np.stack([J[:, i][:, :, c] for i, c in enumerate(cols)], axis=1)
+            v_all = np.stack([v_all[:, c] for c in cols], axis=1)
+        else:
+            v_all = np.repeat(v_all[:, None, :], len(legs), axis=1)
         v_legs = leg_velocities(p_feet, J, v_all, omega)
         cov_legs = leg_covariances(
             p_feet, J, lo.joint_velocity_std, lo.gyro_std, lo.velocity_std_floor
