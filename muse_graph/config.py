@@ -89,6 +89,11 @@ class SimulateConfig(StrictModel):
         description="further simulator options by name, e.g. {slippery_start: 1.5} "
         "(see muse_graph.simulate.option_index())",
     )
+    cache: bool = Field(
+        True,
+        description="keep the generated recording as a CSV folder in the user cache "
+        "($MUSE_GRAPH_CACHE, else ~/.cache/muse-graph) and reuse it on the next run",
+    )
 
 
 class DatasetConfig(StrictModel):

@@ -115,10 +115,10 @@ def load_input(cfg: Config, data: Path | None = None, config_dir: Path | None = 
     if sim is None:
         raise ConfigError("the config names no recording: set dataset.path or dataset.simulate")
     from muse_graph.simulate import simulate
+    from muse_graph.simulate.cache import cached_simulate
 
-    return simulate(
-        sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options
-    )
+    make = cached_simulate if sim.cache else simulate
+    return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options)
 
 
 def resolve_robot(cfg: Config, rec: Recording) -> tuple[RobotModel, Recording]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from typing import Any
 
@@ -9,6 +10,15 @@ import matplotlib
 import pytest
 
 matplotlib.use("Agg")
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _private_recording_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Keep the built-in recording cache of this session out of the user's ~/.cache.
+
+    Set in os.environ so that CLI subprocesses started by tests inherit it.
+    """
+    os.environ["MUSE_GRAPH_CACHE"] = str(tmp_path_factory.mktemp("muse_graph_cache"))
 
 
 @pytest.fixture(scope="session")
