@@ -236,7 +236,7 @@ def _aggregate(result: SweepResult, spec: SweepSpec) -> None:
             result.summary,
             spec.metrics,
             x,
-            line_keys(plan.swept, x, tied),
+            spec.label_keys(line_keys(plan.swept, x, tied)),
             fig.band,
             fig.log_x,
             fig.formats,

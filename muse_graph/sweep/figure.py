@@ -9,6 +9,7 @@ from typing import Any
 
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullLocator
 
 from muse_graph.sweep.aggregate import metric_heading, short_names, value_text
 
@@ -92,12 +93,22 @@ def plot_sweep(
         ax.grid(True)
         if log_x and numeric:
             ax.set_xscale("log")
-    if not numeric:
+    if numeric:
+        # ticks at the swept values themselves (log axes' default ticks name none of them)
+        ticks = sorted({float(v) for v in raw_x.values()})
+        for ax in axes:
+            ax.xaxis.set_minor_locator(NullLocator())
+        axes[-1].set_xticks(ticks, [f"{t:g}" for t in ticks])
+    else:
         axes[-1].set_xticks(range(len(xs_all)), [str(v) for v in xs_all])
     axes[-1].set_xlabel(names.get(x, x) if x else "recording")
     spread = "min-max" if band == "minmax" else "± 1 std"
     axes[0].set_title(f"mean over seeds, band {spread}")
-    axes[0].legend(loc="best", ncols=2 if len(groups) > 3 else 1)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if len(groups) <= 3:
+        axes[0].legend(handles, labels, loc="best")
+    else:  # many lines: below the plots, where they hide no data
+        fig.legend(handles, labels, loc="outside lower center", ncols=2)
     return list(axes)
 
 
@@ -116,6 +127,8 @@ def write_sweep_figure(
     from muse_graph.plots import COLUMN_WIDTH_IN, new_figure, paper_style, save_figure
 
     with paper_style():
-        fig = new_figure(COLUMN_WIDTH_IN, 0.4 + 1.6 * len(metrics))
+        n_lines = len({(r["estimator"], *map(str, r["params"].values())) for r in summary})
+        legend_h = 0.0 if n_lines <= 3 else 0.15 * ((n_lines + 1) // 2) + 0.1
+        fig = new_figure(COLUMN_WIDTH_IN, 0.4 + 1.6 * len(metrics) + legend_h)
         plot_sweep(fig, summary, metrics, x, lines_by, band, log_x)
         return save_figure(fig, Path(stem), formats, dpi)

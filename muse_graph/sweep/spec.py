@@ -203,6 +203,19 @@ class SweepSpec(StrictModel):
                 keys.extend(k for k in v if k not in keys)
         return keys
 
+    def label_keys(self, keys: list[str]) -> list[str]:
+        """``keys`` with each variant dimension shown by its first key alone, where that key's
+        values tell the dimension's entries apart (the others change along with it)."""
+        out: list[str] = []
+        for k in keys:
+            tied = self.tied_keys(k)
+            first = next(t for t in tied if t in keys)
+            dim = next((d for d in self.variant_dims() if any(k in v for v in d)), None)
+            values = [repr(v.get(first)) for v in dim] if dim is not None else []
+            if k == first or len(set(values)) < len(values):
+                out.append(k)
+        return out
+
     def tied_keys(self, key: str) -> list[str]:
         """The keys that change together with ``key`` (its variant dimension; itself for a
         grid key)."""

@@ -211,3 +211,22 @@ def test_canonical_json_does_not_depend_on_insertion_order(d: dict[str, Any]) ->
     reordered = dict(reversed(list(d.items())))
     assert canonical_json(reordered) == canonical_json(d), "key order changed the canonical text"
     assert json.loads(canonical_json(d)) == d, "canonical JSON must round-trip the values"
+
+
+def test_a_variant_dimension_is_labelled_by_its_first_key_when_that_tells_entries_apart() -> None:
+    spec = sweep_from_dict(
+        {
+            "grid": {"frontend.slip.v_slip": [0.1, 0.2]},
+            "variants": {
+                "cam": [
+                    {"frontend.camera": True},
+                    {"frontend.camera": False, "backend.camera.mode": "off"},
+                ],
+                "same_first": [{"a.x": 1, "a.y": 1}, {"a.x": 1, "a.y": 2}],
+            },
+        }
+    )
+    keys = ["frontend.slip.v_slip", "frontend.camera", "backend.camera.mode", "a.x", "a.y"]
+    assert spec.tied_keys("backend.camera.mode") == ["frontend.camera", "backend.camera.mode"]
+    # a.x is 1 in both entries, so it cannot stand for its dimension: a.y stays
+    assert spec.label_keys(keys) == ["frontend.slip.v_slip", "frontend.camera", "a.x", "a.y"]
