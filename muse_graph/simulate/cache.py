@@ -65,8 +65,9 @@ def cached_simulate(
     **options: Any,
 ) -> Recording:
     """``simulate(...)`` through the cache: load the CSV folder when present, else simulate and
-    store it (atomically, by io's writer). An unreadable entry is replaced; a cache folder that
-    cannot be written only costs the reuse, never the run."""
+    store it (atomically, by io's writer) and return what was stored, read back, so the first and
+    every later run see identical bits (meta transforms pass through their 7-vector form). An
+    unreadable entry is replaced; a cache that cannot be written only costs the reuse."""
     from muse_graph.io import load_recording, save_recording
     from muse_graph.simulate.core import simulate
 
@@ -80,6 +81,6 @@ def cached_simulate(
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         save_recording(rec, path, format="csv")
+        return load_recording(path, format="csv")
     except (OSError, DataError):
-        pass  # a read-only or full cache only loses reuse
-    return rec
+        return rec  # a read-only or full cache only loses reuse

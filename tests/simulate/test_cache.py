@@ -33,6 +33,9 @@ def test_cached_recording_equals_fresh_simulation(
     again = cached_simulate("flat_trot", **args)  # type: ignore[arg-type]
     assert os.path.getmtime(path / "imu.csv") == mtime, "the second call must reuse the entry"
     fresh = simulate("flat_trot", **args)  # type: ignore[arg-type]
+    assert np.array_equal(first.meta.T_b_c, again.meta.T_b_c), (
+        "first and later runs must see the same extrinsics, bit for bit"
+    )
     for rec in (first, again):
         assert np.array_equal(rec.imu.acc, fresh.imu.acc), "cached IMU differs from simulation"
         assert rec.groundtruth is not None and fresh.groundtruth is not None
