@@ -81,6 +81,11 @@ def cached_simulate(
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
         save_recording(rec, path, format="csv")
-        return load_recording(path, format="csv")
     except (OSError, DataError):
-        return rec  # a read-only or full cache only loses reuse
+        pass  # read-only or full cache, or another process stored the same entry first
+    if path.is_dir():
+        try:
+            return load_recording(path, format="csv")
+        except DataError:
+            pass
+    return rec
