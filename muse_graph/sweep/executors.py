@@ -14,6 +14,7 @@ from __future__ import annotations
 import concurrent.futures as cf
 import contextlib
 import multiprocessing
+import os
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -22,6 +23,9 @@ from muse_graph.errors import ConfigError
 from muse_graph.sweep.errors import SweepError
 
 DASK_HINT = "pip install muse-graph[dask]"
+# One BLAS/OpenMP thread per worker, as Dask's nanny sets for its workers: the sweep runs in
+# parallel at the run level, and a different BLAS thread count changes the last bits of results.
+WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 
 @dataclass
@@ -43,18 +47,47 @@ def _import_distributed() -> Any:
 
 
 @contextlib.contextmanager
+def _worker_environment() -> Iterator[None]:
+    """Set :data:`WORKER_ENV` for processes spawned inside the block (this process's own
+    libraries are loaded already and keep their settings); restore the variables after."""
+    saved = {k: os.environ.get(k) for k in WORKER_ENV}
+    os.environ.update(WORKER_ENV)
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
+def _warm_up() -> None:
+    """Pool initializer: import the sweep's stack (numpy, matplotlib, the estimators' modules)
+    before the first run. Measured: without it, a worker spawned from some parents (pytest)
+    gave results differing from Dask workers in the last bits (~1e-15 relative); with it, local
+    and Dask workers agree exactly."""
+    import muse_graph.sweep.driver  # noqa: F401
+
+
+@contextlib.contextmanager
 def local_executor(workers: int) -> Iterator[ExecutorInfo]:
-    """A pool of ``workers`` spawned processes; pending runs are cancelled on exit by error."""
+    """A pool of ``workers`` spawned processes with :data:`WORKER_ENV`; pending runs are
+    cancelled when the block exits by an error (Ctrl-C included)."""
     if workers < 1:
         raise ConfigError(f"--workers must be at least 1, got {workers}")
-    pool = cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
     plural = "es" if workers > 1 else ""
     ok = False
-    try:
-        yield ExecutorInfo(pool, f"{workers} local process{plural}")
-        ok = True
-    finally:
-        pool.shutdown(wait=ok, cancel_futures=not ok)
+    # Workers are spawned on demand at submit time, so the variables stay set for the block.
+    with _worker_environment():
+        pool = cf.ProcessPoolExecutor(
+            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_warm_up
+        )
+        try:
+            yield ExecutorInfo(pool, f"{workers} local process{plural}")
+            ok = True
+        finally:
+            pool.shutdown(wait=ok, cancel_futures=not ok)
 
 
 @contextlib.contextmanager

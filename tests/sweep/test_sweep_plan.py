@@ -230,3 +230,26 @@ def test_a_variant_dimension_is_labelled_by_its_first_key_when_that_tells_entrie
     assert spec.tied_keys("backend.camera.mode") == ["frontend.camera", "backend.camera.mode"]
     # a.x is 1 in both entries, so it cannot stand for its dimension: a.y stays
     assert spec.label_keys(keys) == ["frontend.slip.v_slip", "frontend.camera", "a.x", "a.y"]
+
+
+SHIPPED = Path(__file__).resolve().parents[2] / "configs" / "sweeps"
+
+
+@pytest.mark.parametrize(
+    ("name", "n_runs", "x"),
+    [
+        ("slip_threshold", 4 * 2 * 2, "frontend.slip.v_slip"),
+        ("keyframe_period", 4 * 2, "backend.keyframe_period"),
+        ("camera_noise", 4 * 2 * 2, "dataset.simulate.options.camera_position_noise"),
+    ],
+)
+def test_shipped_sweeps_plan_cleanly(name: str, n_runs: int, x: str) -> None:
+    spec, where = load_sweep(SHIPPED / f"{name}.yaml")
+    plan = plan_sweep(spec, where)  # validates every run config and the simulator options
+    assert len(plan.runs()) == n_runs, f"{name}: {len(plan.runs())} runs, expected {n_runs}"
+    assert spec.x_key() == x, spec.x_key()
+    for p in plan.points:
+        sim = p.config["dataset"]["simulate"]
+        assert sim is not None and 20.0 <= sim["duration"] <= 30.0, (
+            f"{name}: shipped sweeps use 20-30 s scenarios, got {sim}"
+        )

@@ -21,15 +21,26 @@ VALUES = [0.03, 0.5]
 
 
 @pytest.fixture(scope="module")
-def sweeps(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
-    pytest.importorskip("distributed")
+def local_sweep(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     d = tmp_path_factory.mktemp("sweep")
     spec = write_sweep(d, VALUES)
-    local = run_sweep(spec, out=d / "local", workers=2, progress=False)
+    return {"spec": spec, "local": run_sweep(spec, out=d / "local", workers=2, progress=False)}
+
+
+@pytest.fixture(scope="module")
+def sweeps(local_sweep: dict[str, Any]) -> dict[str, Any]:
+    """The local sweep and the same sweep on a Dask LocalCluster (distributed is a test extra)."""
+    pytest.importorskip("distributed")
+    spec = local_sweep["spec"]
     dask = run_sweep(
-        spec, out=d / "dask", dask_local=True, workers=1, dask_processes=False, progress=False
+        spec,
+        out=spec.parent / "dask",
+        dask_local=True,
+        workers=1,
+        dask_processes=False,
+        progress=False,
     )
-    return {"spec": spec, "local": local, "dask": dask}
+    return {**local_sweep, "dask": dask}
 
 
 def test_both_executors_ran_every_run(sweeps: dict[str, Any]) -> None:
@@ -65,8 +76,8 @@ def test_local_and_dask_tables_are_identical_without_runtimes(sweeps: dict[str, 
         assert fig.stat().st_size > 1000, f"{fig} missing or empty"
 
 
-def test_runs_are_ordinary_run_folders_named_by_config_hash(sweeps: dict[str, Any]) -> None:
-    local: SweepResult = sweeps["local"]
+def test_runs_are_ordinary_run_folders_named_by_config_hash(local_sweep: dict[str, Any]) -> None:
+    local: SweepResult = local_sweep["local"]
     seen = []
     for p in local.plan.points:
         run = local.out_dir / "runs" / p.run_id
@@ -81,9 +92,9 @@ def test_runs_are_ordinary_run_folders_named_by_config_hash(sweeps: dict[str, An
 
 
 def test_sweep_row_equals_a_direct_run_and_the_value_matters(
-    sweeps: dict[str, Any], tmp_path: Path
+    local_sweep: dict[str, Any], tmp_path: Path
 ) -> None:
-    local: SweepResult = sweeps["local"]
+    local: SweepResult = local_sweep["local"]
     with (local.out_dir / "runs.csv").open() as fh:
         rows = {float(r[ACC_KEY]): r for r in csv.DictReader(fh)}
     ates = {v: float(rows[v]["ate_trans_rmse_m"]) for v in VALUES}
