@@ -24,7 +24,7 @@ from muse_graph.sweep.errors import SweepError
 
 DASK_HINT = "pip install muse-graph[dask]"
 # One BLAS/OpenMP thread per worker, as Dask's nanny sets for its workers: the sweep runs in
-# parallel at the run level, and a different BLAS thread count changes the last bits of results.
+# parallel at the run level, so more BLAS threads would only oversubscribe the cores.
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 
@@ -62,14 +62,6 @@ def _worker_environment() -> Iterator[None]:
                 os.environ[k] = v
 
 
-def _warm_up() -> None:
-    """Pool initializer: import the sweep's stack (numpy, matplotlib, the estimators' modules)
-    before the first run. Measured: without it, a worker spawned from some parents (pytest)
-    gave results differing from Dask workers in the last bits (~1e-15 relative); with it, local
-    and Dask workers agree exactly."""
-    import muse_graph.sweep.driver  # noqa: F401
-
-
 @contextlib.contextmanager
 def local_executor(workers: int) -> Iterator[ExecutorInfo]:
     """A pool of ``workers`` spawned processes with :data:`WORKER_ENV`; pending runs are
@@ -80,9 +72,7 @@ def local_executor(workers: int) -> Iterator[ExecutorInfo]:
     ok = False
     # Workers are spawned on demand at submit time, so the variables stay set for the block.
     with _worker_environment():
-        pool = cf.ProcessPoolExecutor(
-            workers, mp_context=multiprocessing.get_context("spawn"), initializer=_warm_up
-        )
+        pool = cf.ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
         try:
             yield ExecutorInfo(pool, f"{workers} local process{plural}")
             ok = True
