@@ -16,7 +16,6 @@ import json
 import math
 import os
 import platform
-import subprocess
 import time
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -29,8 +28,8 @@ import numpy as np
 
 from benchmarks.harness import (
     PEERS,
-    ROOT,
     VARIANTS,
+    commit_label,
     run_variant,
     score_outcome,
     style,
@@ -234,16 +233,6 @@ def figure(cells: Mapping[str, Mapping[str, Mapping[str, list[float]]]], path: P
         fig.savefig(path, dpi=200)
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(
-            ["git", "-C", str(ROOT), "log", "-1", "--format=%h %s"],
-            capture_output=True, text=True, check=True,
-        ).stdout.strip()  # fmt: skip
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def main() -> None:
     n_seeds = int(os.environ.get("MUSE_BENCH_SEEDS", "5"))
     dur_env = os.environ.get("MUSE_BENCH_DURATION")
@@ -258,7 +247,7 @@ def main() -> None:
         results = run_all(range(n_seeds), duration, workers)
         doc = {
             "date": datetime.now(UTC).isoformat(timespec="seconds"),
-            "commit": _commit(),
+            "commit": commit_label(),
             "host": platform.node(),
             "cpus": os.cpu_count(),
             "workers": workers,

@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import ROOT, style
+from benchmarks.harness import ROOT, commit_label, style
 
 FIG_DIR = Path(__file__).parent / "figures"
 ESTIMATORS = (
@@ -50,6 +50,14 @@ ESTIMATORS = (
 SMOOTHERS = ("isam2", "batch", "fixed_lag")
 GTSAM_SMOOTHERS = ("gtsam_fixed_lag",)
 CHILD_TIMEOUT_S = 3600
+# One core: no BLAS/OpenMP thread pools competing for it (GTSAM's wheel has no TBB).
+ONE_THREAD = {
+    "MPLBACKEND": "Agg",
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}
 
 
 def prepare(workdir: Path, scenario: str, duration: float, config: str) -> float:
@@ -78,7 +86,7 @@ def run_child(workdir: Path, estimator: str, config: str, core: int) -> dict[str
     try:
         p = subprocess.run(
             [*cmd, str(core)], capture_output=True, text=True, timeout=CHILD_TIMEOUT_S,
-            cwd=ROOT, env={**os.environ, "MPLBACKEND": "Agg"},
+            cwd=ROOT, env={**os.environ, **ONE_THREAD},
         )  # fmt: skip
     except subprocess.TimeoutExpired:
         return {"estimator": estimator, "error": f"timeout after {CHILD_TIMEOUT_S} s"}
@@ -270,21 +278,11 @@ def figure(
         fig.savefig(path, dpi=200)
 
 
-def _commit() -> str:
-    try:
-        return subprocess.run(
-            ["git", "-C", str(ROOT), "log", "-1", "--format=%h %s"],
-            capture_output=True, text=True, check=True,
-        ).stdout.strip()  # fmt: skip
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def run_all(core: int, main_s: float, lengths: Sequence[float]) -> dict[str, Any]:
     """Every measurement, serially; see the module docstring."""
     doc: dict[str, Any] = {
         "date": datetime.now(UTC).isoformat(timespec="seconds"),
-        "commit": _commit(),
+        "commit": commit_label(),
         "host": platform.node(),
         "cpus": os.cpu_count(),
         "core": core,

@@ -8,6 +8,8 @@ Every number is :func:`muse_graph.evaluation.score`, i.e. the documented metrics
 
 from __future__ import annotations
 
+import os
+import subprocess
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -220,6 +222,26 @@ def score_outcome(rec: Recording, cfg: Config, out: Outcome) -> dict[str, dict[s
             continue
         scores[name] = dict(s.values)
     return scores
+
+
+def commit_label() -> str:
+    """The measured commit: $MUSE_BENCH_COMMIT (for runs from a clean ``git archive`` copy),
+    else ``git log -1`` of this tree, marked "+ uncommitted changes" when the tree is dirty."""
+    env = os.environ.get("MUSE_BENCH_COMMIT")
+    if env:
+        return env
+    try:
+        git = ["git", "-C", str(ROOT)]
+        head = subprocess.run(
+            [*git, "log", "-1", "--format=%h %s"], capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            [*git, "status", "--porcelain", "--untracked-files=no"],
+            capture_output=True, text=True, check=True,
+        ).stdout.strip()  # fmt: skip
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    return f"{head} + uncommitted changes" if dirty else head
 
 
 def _one_line(exc: BaseException) -> str:

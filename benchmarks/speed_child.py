@@ -66,6 +66,7 @@ def measure(workdir: Path, estimator: str, config: str) -> dict[str, Any]:
         out["runtime_s"] = res.runtime_s
         out["step_median_us"] = float(np.median(res.step_time_s[1:])) * 1e6
     elif estimator in ("isam2", "batch", "fixed_lag"):
+        assert fr is not None
         results = run_smoother_output(cfg, rec, robot, fr, estimator)
         res = results[estimator]
         out["runtime_s"] = res.runtime_s
