@@ -81,6 +81,22 @@ def _failure(problem: Problem, err: Exception, where: str) -> tuple[int | None, 
     )
 
 
+def hold_linearization_point(
+    smoother: gtsam.ISAM2 | gtsam.IncrementalFixedLagSmoother,
+) -> gtsam.Values:
+    """The Python wrapper of ``smoother``'s own linearization point; keep it alive as long as the
+    smoother runs.
+
+    A Python ``CustomFactor`` receives the Values it is linearized at through pybind11, which
+    copies a C++ object unless a Python wrapper of that very object already exists.
+    ``getLinearizationPoint`` returns a reference to the smoother's internal Values, so while
+    this wrapper lives every leg-factor evaluation reads the n variables in place instead of
+    copying them: O(1) instead of O(n) per evaluation, which made iSAM2 O(n²) per run (60-s
+    rocks: 4.0 s -> 1.4 s of update CPU with relinearize skip 10, 21 s -> 5 s with skip 1).
+    """
+    return smoother.getLinearizationPoint()
+
+
 def _isam2_params(cfg: BackendConfig) -> gtsam.ISAM2Params:
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
@@ -157,6 +173,7 @@ def solve_isam2(
     iSAM2 gets every factor so far plus the weak priors, at the latest estimates."""
     params = _isam2_params(cfg)
     isam = gtsam.ISAM2(params)
+    lin_point = hold_linearization_point(isam)
     warnings = list(problem.warnings)
     upd: list[float] = []
     online = gtsam.Values()
@@ -179,6 +196,7 @@ def solve_isam2(
                 src = cur if cur.exists(X(j)) else (vals if j == k else problem.steps[j].values)
                 _copy_state(lin, src, j)
             isam = _rebuild_isam2(problem, cfg, params, all_factors, lin, err, warnings, k)
+            lin_point = hold_linearization_point(isam)
         # Only the newest keyframe is needed here (the next prediction and the online output).
         est = _estimate_k(isam, k)
         _copy_state(online, est, k)
@@ -201,6 +219,7 @@ def solve_isam2(
             for k in range(len(problem.steps))
         }
         upd[-1] += time.perf_counter() - t
+    del lin_point
     final = make_result(
         "isam2", problem, states_from_values(problem, est, covs), upd, build_s, warnings
     )
@@ -302,6 +321,7 @@ def solve_fixed_lag(
     ``on_update(k)`` is called after each update (e.g. to sample memory in a benchmark)."""
     lag = cfg.fixed_lag_s
     smoother = gtsam.IncrementalFixedLagSmoother(lag, _isam2_params(cfg))
+    lin_point = hold_linearization_point(smoother)
     warnings = list(problem.warnings)
     upd: list[float] = []
     kept = gtsam.Values()
@@ -330,6 +350,7 @@ def solve_fixed_lag(
     for k in range(n_left, K):
         _keep(smoother, kept, covs, k, cfg.covariances, warnings)
     upd[-1] += time.perf_counter() - t0
+    del lin_point
     states = states_from_values(problem, kept, covs if cfg.covariances else None)
     return make_result("fixed_lag", problem, states, upd, build_s, warnings)
 
@@ -394,6 +415,7 @@ def _keep(
 
 __all__ = [
     "KeyframeStates",
+    "hold_linearization_point",
     "indeterminant_key",
     "solve_batch",
     "solve_fixed_lag",

@@ -117,3 +117,44 @@ def test_unknown_output_is_a_clear_error(biased) -> None:
         run_smoother(rec, outputs=["isam3"])
     with pytest.raises(SmootherError, match="unknown solver"):
         run_smoother(rec, solver="gauss")
+
+
+def test_held_linearization_point_reaches_custom_factors_without_copy() -> None:
+    """While the wrapper from hold_linearization_point lives, iSAM2 hands its own Values to a
+    Python CustomFactor (the same object, all variables present); without it, each evaluation
+    gets a fresh copy (what made iSAM2 O(n²) in the number of keyframes)."""
+    import gtsam
+    from gtsam.symbol_shorthand import V
+
+    from muse_graph.backend.solvers import hold_linearization_point
+
+    seen: list[gtsam.Values] = []
+
+    def err(this: gtsam.CustomFactor, values: gtsam.Values, H: list | None) -> np.ndarray:
+        seen.append(values)
+        if H is not None:
+            H[0] = np.eye(3)
+        return values.atVector(this.keys()[0]) - 1.0
+
+    def run(hold: bool) -> tuple[list[gtsam.Values], gtsam.Values | None]:
+        seen.clear()
+        isam = gtsam.ISAM2()
+        held = hold_linearization_point(isam) if hold else None
+        unit = gtsam.noiseModel.Unit.Create(3)
+        for k in range(20):
+            g = gtsam.NonlinearFactorGraph()
+            g.push_back(gtsam.CustomFactor(unit, [V(k)], err))
+            if k:
+                g.push_back(gtsam.BetweenFactorVector(V(k - 1), V(k), np.zeros(3), unit))
+            v = gtsam.Values()
+            v.insert(V(k), np.zeros(3))
+            isam.update(g, v)
+        return list(seen), held
+
+    calls, held = run(hold=True)
+    assert calls and all(c is held for c in calls), "held Values must be passed in place"
+    assert calls[-1].size() == 20, "the object passed is iSAM2's full linearization point"
+    calls, _ = run(hold=False)
+    assert len({id(c) for c in calls}) > 1 and all(c.size() >= 1 for c in calls), (
+        "without the held wrapper pybind11 passes a new copy per evaluation"
+    )
