@@ -17,9 +17,20 @@ from muse_graph.errors import ConfigError
 
 
 class _Yaml12FloatLoader(yaml.SafeLoader):
-    """SafeLoader that reads ``1e-3`` as a float (YAML 1.2); PyYAML's 1.1 rules read a string."""
+    """SafeLoader that reads ``1e-3`` as a float (YAML 1.2); PyYAML's 1.1 rules read a string.
+
+    Booleans follow YAML 1.2 too: only true/false, so ``mode: off`` stays the string "off".
+    """
 
 
+_BOOL = "tag:yaml.org,2002:bool"
+_Yaml12FloatLoader.yaml_implicit_resolvers = {
+    k: [(tag, rx) for tag, rx in v if tag != _BOOL]
+    for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
+_Yaml12FloatLoader.add_implicit_resolver(
+    _BOOL, re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF")
+)
 _Yaml12FloatLoader.add_implicit_resolver(
     "tag:yaml.org,2002:float",
     re.compile(
@@ -109,6 +120,24 @@ class DatasetConfig(StrictModel):
     simulate: SimulateConfig | None = Field(
         None, description="simulate the recording instead of reading path (used when path is unset)"
     )
+    max_gap_s: float = Field(
+        2.0,
+        gt=0,
+        description="an imu or joints gap longer than this stops the run, s (shorter gaps and "
+        "gaps in other streams are warnings)",
+    )
+    max_bad_fraction: float = Field(
+        0.01,
+        ge=0,
+        le=1,
+        description="samples holding NaN or inf are dropped while at most this fraction of a "
+        "stream; more stops the run",
+    )
+    sort: bool = Field(
+        False,
+        description="sort a stream whose timestamps go backwards (false: stop naming the stream "
+        "and index)",
+    )
 
 
 class RobotConfig(StrictModel):
@@ -186,6 +215,12 @@ class ContactConfig(StrictModel):
     torque_dynamics: bool = Field(
         False,
         description="torque mode: subtract the leg's RNEA torque (q, dq, ddq); false: quasi-static",
+    )
+    max_gap_s: float = Field(
+        0.1,
+        gt=0,
+        description="foot-force samples further apart than this (and times outside the feet "
+        "stream) give no stance, hence no leg odometry, s",
     )
 
 
@@ -275,6 +310,12 @@ class AttitudeConfig(StrictModel):
     init_window_s: float = Field(
         0.1, gt=0, description="initial roll/pitch from the mean accelerometer over this window, s"
     )
+    gap_gyro_std: float = Field(
+        0.3,
+        ge=0,
+        description="angular-rate noise density where IMU samples are missing and the camera "
+        "gives no rate (the gyro is interpolated across the gap), rad/s/√Hz",
+    )
 
 
 class FusionConfig(StrictModel):
@@ -298,6 +339,12 @@ class FusionConfig(StrictModel):
     )
     p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
     p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")
+    gap_acc_std: float = Field(
+        1.0,
+        gt=0,
+        description="where IMU samples are missing (frontend.imu_gap_s) the prediction uses "
+        "zero acceleration with this noise density instead, m/s²/√Hz",
+    )
 
 
 class FrontendConfig(StrictModel):
@@ -315,6 +362,13 @@ class FrontendConfig(StrictModel):
     )
     camera_gap_warn_s: float = Field(
         0.5, gt=0, description="camera gaps longer than this are reported as dropouts, s"
+    )
+    imu_gap_s: float = Field(
+        0.02,
+        gt=0,
+        description="an IMU interval longer than this is a gap: the filter steps on the joint "
+        "stamps inside it (legs, camera rates) with inflated process noise "
+        "(fusion.gap_acc_std, attitude.gap_gyro_std), s",
     )
     contact: ContactConfig = Field(default_factory=ContactConfig, description="stance detection")
     leg_odometry: LegOdometryConfig = Field(

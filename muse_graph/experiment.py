@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from muse_graph.config import ESTIMATORS, Config, load_config
@@ -33,6 +34,7 @@ from muse_graph.results import (
     write_config,
     write_metrics,
 )
+from muse_graph.sanitize import InputPolicy, check_recording
 from muse_graph.tables import metrics_table, table_console
 
 if TYPE_CHECKING:
@@ -99,18 +101,34 @@ def _resolve_path(path: Path, config_dir: Path | None) -> Path:
     return alt if alt.exists() else path
 
 
-def load_input(cfg: Config, data: Path | None = None, config_dir: Path | None = None) -> Recording:
+def load_input(
+    cfg: Config,
+    data: Path | None = None,
+    config_dir: Path | None = None,
+    notes: list[str] | None = None,
+) -> Recording:
     """The Recording a config names: ``data`` (the --data flag), else dataset.path, else
-    dataset.simulate. Raises DataError for a missing file, ConfigError when nothing is named."""
+    dataset.simulate. Raises DataError for a missing file, ConfigError when nothing is named.
+
+    A file is read with the dataset's sanitising policy (muse_graph.sanitize); what the reader
+    changed or noticed (dropped samples, sorting) is appended to ``notes``.
+    """
     path = data if data is not None else cfg.dataset.path
     if path is not None:
         path = _resolve_path(Path(path), None if data is not None else config_dir)
         if not path.exists():
             raise DataError(f"recording not found: {path}")
-        from muse_graph.io import load_recording
+        from muse_graph.io import read_recording
 
-        topics = cfg.dataset.topics
-        return load_recording(path, format=cfg.dataset.format, topics=topics)
+        loaded = read_recording(
+            path,
+            format=cfg.dataset.format,
+            topics=cfg.dataset.topics,
+            policy=InputPolicy.from_dataset(cfg.dataset),
+        )
+        if notes is not None:
+            notes.extend(loaded.notes)
+        return loaded.recording
     sim = cfg.dataset.simulate
     if sim is None:
         raise ConfigError("the config names no recording: set dataset.path or dataset.simulate")
@@ -341,17 +359,19 @@ def run_experiment(
     check_out_dir(out, force)  # fail before any work
     with _progress(cfg.outputs.progress and not quiet, console, _n_stages(cfg)) as step:
         step("loading recording")
+        input_notes: list[str] = []
         if recording is not None:
             if data is not None:
                 raise ConfigError("give either a recording or --data, not both")
             rec = recording
         else:
-            rec = load_input(cfg, data, config_path.parent if config_path else None)
+            rec = load_input(cfg, data, config_path.parent if config_path else None, input_notes)
+        rec, check_notes = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
         robot, rec = resolve_robot(cfg, rec)
         runs, fr, warnings = run_estimators(cfg, rec, robot, step)
         step("evaluating")
         per, aligned, bands, eval_warnings = evaluate(cfg, rec, runs)
-        warnings = list(dict.fromkeys([*warnings, *eval_warnings]))
+        warnings = list(dict.fromkeys([*input_notes, *check_notes, *warnings, *eval_warnings]))
         doc = metrics_document(
             rec.meta.sequence, rec.duration_s, settings(cfg.evaluation), warnings, per
         )
@@ -387,8 +407,10 @@ def run_experiment(
     )
     if not quiet:
         console.print(metrics_table(doc, title=f"{doc['sequence']} ({doc['duration_s']:.1f} s)"))
+        # Warnings go to stderr, one line each, so that logs and scripts see them apart.
+        err = Console(stderr=True, soft_wrap=True, highlight=False)
         for w in doc["warnings"]:
-            console.print(f"[yellow]warning:[/yellow] {w}")
+            err.print("[yellow]warning:[/yellow]", escape(w))
         console.print(f"results written to [bold]{out}[/bold]")
     return result
 

@@ -93,7 +93,8 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
     heading information, and its v3, v4 pairs built with the measured f would turn gait
     accelerations into heading and yaw-bias errors, so only the gravity pair is used then.
     R̂⁻ = R̂ Exp((ω − b̂) dt); R̂ ← proj_SO3(R̂⁻ + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), with J and
-    σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous).
+    σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous);
+    dt k_P is capped at 1 so that a long step (an IMU gap) cannot overshoot.
     """
     # Propagate first, then correct with this step's measurements (both taken at the new stamp),
     # so an exact rotation is tracked without a one-step lag.
@@ -104,8 +105,11 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
     sigma[0] = 0.5 * (A[2, 1] - A[1, 2])
     sigma[1] = 0.5 * (A[0, 2] - A[2, 0])
     sigma[2] = 0.5 * (A[1, 0] - A[0, 1])
-    R_new = project_so3(R_pred + (dt * k_p) * J)
-    b_new = b - (dt * k_p * k_i) * sigma
+    # The Euler step's gain dt k_P is capped at 1 (the whole innovation): after an IMU gap a
+    # larger gain would overshoot the correction instead of converging.
+    g = min(dt * k_p, 1.0)
+    R_new = project_so3(R_pred + g * J)
+    b_new = b - (g * k_i) * sigma
     for i in range(3):
         # Saturate on both sides.
         b_new[i] = min(max(b_new[i], -b_max), b_max)
@@ -189,6 +193,7 @@ def xkf_step(
     r_m,
     q_att,
     q_bias,
+    use_f=True,
 ):
     """One XKF step from the NLO estimate x̄0 = (R_bar0, b_bar0) to x̄1 = (R_bar1, q_bar1, b_bar1).
 
@@ -196,7 +201,8 @@ def xkf_step(
     omega: (3,) gyro in base over the step, rad/s; dt: s.
     z_f, z_m: (3,) unit vectors measured in the base; m_n: (3,) unit world reference of z_m;
     use_m: apply the pseudo-magnetometer as a heading (yaw-only) measurement; r_f: variance
-    per axis of z_f; r_m: heading variance, rad².
+    per axis of z_f; r_m: heading variance, rad²; use_f: apply z_f (false where the step has no
+    accelerometer sample).
     q_att (rad²/s), q_bias (rad²/s³): process noise densities, discretized as Q dt.
     Prediction: f(x̄0) + F(x̄0)(x̂ − x̄0); measurement: h(x̄1) + H(x̄1)(x̂ − x̄1).
     Returns (q_hat (4,), b_hat (3,), P (6, 6)).
@@ -230,7 +236,8 @@ def xkf_step(
     ez = np.zeros(3)
     ez[2] = 1.0
     hf = mtv3(R_bar1, ez)
-    _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
+    if use_f:
+        _scalar_updates(x, P, skew(hf), z_f - hf, r_f)
     if use_m:
         _heading_update(x, P, R_bar1, z_m, m_n, r_m)
     P = 0.5 * (P + P.T)

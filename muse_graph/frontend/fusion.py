@@ -5,7 +5,8 @@ Prediction over dt with u varying linearly between the two IMU samples (exact fo
 p ← p + v dt + dt² (2 u0 + u1)/6, v ← v + dt (u0 + u1)/2; that is Φ = [[I, dt I], [0, I]] and the
 input matrix [dt²/2 I; dt I] for a constant u. Process noise is white acceleration of density
 σ_a: Q = σ_a² [[dt³/3, dt²/2], [dt²/2, dt]] ⊗ I3. Measurements are velocity (legs z1, camera z2)
-and position (camera z3), each a 3-vector in the world with a (3, 3) covariance.
+and position (camera z3), each a 3-vector in the world with a (3, 3) covariance. Where IMU
+samples are missing the kernel predicts with u = 0 and a larger density (an unknown acceleration).
 """
 
 from __future__ import annotations

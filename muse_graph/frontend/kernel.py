@@ -10,7 +10,17 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from muse_graph.frontend._so3 import cross, dot3, mm3, mmt3, mtv3, mv3, quat_to_rot, rot_to_quat
+from muse_graph.frontend._so3 import (
+    cross,
+    dot3,
+    exp_so3,
+    mm3,
+    mmt3,
+    mtv3,
+    mv3,
+    quat_to_rot,
+    rot_to_quat,
+)
 from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
 from muse_graph.frontend.fusion import kf_predict, kf_update
@@ -24,12 +34,15 @@ R_ACC, R_MAG_CAM, R_MAG_SELF, RESET_THR = 7, 8, 9, 10
 ACC_DENSITY, CAM_VEL_VAR, CAM_POS_VAR, P0_POS, P0_VEL = 11, 12, 13, 14, 15
 SLIP_ON, V_SLIP, N_DEBOUNCE, SLIP_GAIN = 16, 17, 18, 19
 USE_CAM_VEL, USE_CAM_POS, GRAVITY, V_SLIP_LEAVE = 20, 21, 22, 23
-N_PARAMS = 24
+GAP_S, GAP_ACC_STD, GAP_GYRO_STD = 24, 25, 26
+N_PARAMS = 27
 
 
 @njit(cache=True)
 def run_filter(
     dt,
+    imu_ok,
+    q_att_extra,
     omega,
     f_b,
     mag_b,
@@ -62,9 +75,12 @@ def run_filter(
 ):
     """Run the filter over all N samples; fills the ``out_*`` arrays. Returns the anchor index.
 
-    dt: (N,) s since the previous sample (dt[0] unused); omega, f_b: (N, 3) gyro and specific
-    force in base; mag_b: (N, 3) camera pseudo-magnetometer R_ob^T x_o in base, valid where
-    mag_ok (N,), fresh camera sample where mag_fresh; cam_ok: (N,) a camera sample maps to this
+    dt: (N,) s since the previous sample (dt[0] unused); imu_ok: (N,) the step has an IMU sample
+    (false: a step inside an IMU gap, at a joint stamp, with omega from the camera or
+    interpolated and no accelerometer); q_att_extra: (N,) added attitude process density of the
+    step, rad²/s; omega, f_b: (N, 3) gyro and specific force in base; mag_b: (N, 3) camera
+    pseudo-magnetometer R_ob^T x_o in base, valid where mag_ok (N,), fresh camera sample where
+    mag_fresh; cam_ok: (N,) a camera sample maps to this
     step; cam_p, cam_v: (N, 3) base position and velocity in the camera odometry frame o;
     cam_R: (N, 3, 3) R_ob; p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
     −(J q̇ + ω_meas × p); cov_legs: (N, L, 3, 3); contact, cone: (N, L) bool; R0: (3, 3) initial
@@ -106,25 +122,34 @@ def run_filter(
     use = np.zeros(n_legs, dtype=np.bool_)
     v_legs = np.empty((n_legs, 3))
     u_prev = mv3(R_bar, f_b[0]) + g_w
+    zero3 = np.zeros(3)
 
     for k in range(n):
         t_start = monotonic_ns()
+        # The step has IMU samples at both ends and no gap between them.
+        with_imu = k > 0 and imu_ok[k] and imu_ok[k - 1] and dt[k] <= params[GAP_S]
         if k > 0:
             h = dt[k]
             w_mid = 0.5 * (omega[k - 1] + omega[k])
             cam_mag = anchor >= 0 and mag_ok[k]
             m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
-            R_new, b_new = nlo_step(
-                R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag
-            )
+            if imu_ok[k]:
+                R_new, b_new = nlo_step(
+                    R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag
+                )
+            else:  # no accelerometer: propagate only
+                R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
             q_new = quat_continuous(R_new, q_bar)
             fresh = cam_mag and mag_fresh[k]
             z_f = f_b[k] / np.sqrt(dot3(f_b[k], f_b[k]))
             z_m = m_b / np.sqrt(dot3(m_b, m_b))
             r_m = params[R_MAG_CAM] if fresh else params[R_MAG_SELF]
+            q_att = params[Q_ATT] + q_att_extra[k]
+            if h > params[GAP_S]:  # the rotation across an unbridged gap is unknown
+                q_att += params[GAP_GYRO_STD] ** 2
             q_hat, b_hat, P_att = xkf_step(
                 q_hat, b_hat, P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
-                z_f, z_m, m_n, True, params[R_ACC], r_m, params[Q_ATT], params[Q_BIAS],
+                z_f, z_m, m_n, True, params[R_ACC], r_m, q_att, params[Q_BIAS], imu_ok[k],
             )  # fmt: skip
             R_bar, q_bar, b_bar = R_new, q_new, b_new
             if q_bar[0] * q_hat[0] + dot3(q_bar[1:], q_hat[1:]) < params[RESET_THR]:
@@ -136,8 +161,11 @@ def run_filter(
                     P_att[3 + i, 3 + i] = params[P0_BIAS]
         R_hat = quat_to_rot(q_hat)
         u = mv3(R_hat, f_b[k]) + g_w
-        if k > 0:
+        if with_imu:
             kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY])
+        elif k > 0:
+            # IMU samples missing: the acceleration is unknown (zero mean, larger density).
+            kf_predict(x, P, zero3, zero3, dt[k], params[GAP_ACC_STD])
         u_prev = u
         v_pred = x[3:6].copy()
 

@@ -55,6 +55,57 @@ def previous_sample(t_src: I64, t_dst: I64) -> NDArray[np.intp]:
     return np.maximum(np.searchsorted(t_src, t_dst, side="right") - 1, 0)
 
 
+def covered_by(t_src: I64, t_dst: I64, max_gap_ns: int) -> BoolA:
+    """(N,) True where t_dst lies on a sample of t_src (M,) or between two samples at most
+    ``max_gap_ns`` apart; False before, after and inside longer gaps of the source stream."""
+    m = t_src.size
+    if m == 0:
+        return np.zeros(t_dst.size, bool)
+    j = np.searchsorted(t_src, t_dst, side="right")  # t_src[j-1] <= t < t_src[j]
+    jj = np.clip(j, 1, max(m - 1, 1))
+    inside = (j >= 1) & (j < m) & (t_src[jj] - t_src[jj - 1] <= max_gap_ns)
+    on_sample = (j >= 1) & (t_src[np.clip(j - 1, 0, m - 1)] == t_dst)
+    return np.asarray(inside | on_sample)
+
+
+def _runs(mask: BoolA) -> list[tuple[int, int]]:
+    """[start, end) index pairs of the True runs of a (N,) mask."""
+    edges = np.diff(np.concatenate([[0], mask.astype(np.int8), [0]]))
+    return list(zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True))
+
+
+LEG_WARN_S = 0.5  # stretches without usable legs shorter than this are normal gait events
+
+
+def leg_warnings(t: I64, contact: BoolA, slip: BoolA, cfg: FrontendConfig) -> list[str]:
+    """Warnings about stretches without leg odometry (no stance leg for LEG_WARN_S or longer)
+    and about time spent with only slipping stance legs (down-weighted by the slip gain).
+
+    t: (N,) step stamps, ns; contact, slip: (N, L) bool.
+    """
+    out: list[str] = []
+    ts = (t - t[0]) * 1e-9
+    end = np.append(ts[1:], ts[-1])
+    no_leg = np.asarray(~contact.any(axis=1))
+    no_stance = [(a, b) for a, b in _runs(no_leg) if end[b - 1] - ts[a] >= LEG_WARN_S]
+    if no_stance:
+        spans = ", ".join(f"{ts[a]:.1f}–{end[b - 1]:.1f} s" for a, b in no_stance[:3])
+        more = f" and {len(no_stance) - 3} more" if len(no_stance) > 3 else ""
+        out.append(f"no stance leg {spans}{more}: no leg odometry there")
+    if cfg.slip.enabled:
+        only_slip = np.asarray(contact.any(axis=1) & ~(contact & ~slip).any(axis=1))
+        runs = _runs(only_slip)
+        total = float(sum(end[b - 1] - ts[a] for a, b in runs))
+        if total >= LEG_WARN_S:
+            a, b = max(runs, key=lambda r: end[r[1] - 1] - ts[r[0]])
+            out.append(
+                f"only slipping stance legs for {total:.1f} s in {len(runs)} stretch(es) (longest "
+                f"{end[b - 1] - ts[a]:.2f} s at {ts[a]:.1f} s): leg odometry covariance "
+                f"x{cfg.slip.slip_covariance_gain:g} there"
+            )
+    return out
+
+
 @dataclass(frozen=True)
 class _Camera:
     """Camera mapped to the base and associated with IMU steps (all (N, ...) at the IMU rate)."""
@@ -133,6 +184,8 @@ class FilterPipeline:
         f = np.tile([0.0, 0.0, 9.81], (n, 1))
         args = _KernelInputs(
             dt=np.full(n, 0.004),
+            imu_ok=np.ones(n, bool),
+            q_att_extra=np.zeros(n),
             omega=z3,
             f_b=f,
             cam=_Camera(
@@ -164,11 +217,12 @@ class FilterPipeline:
         robot = self.robot
         warnings: list[str] = []
         imu = rec.imu
-        t = imu.t_ns
+        t_imu = imu.t_ns
         if len(imu) < 2:
             raise RecordingError("frontend: the IMU stream needs at least 2 samples")
-        dt = np.zeros(t.size)
-        dt[1:] = np.diff(t).astype(np.float64) * 1e-9  # from timestamps, never a nominal rate
+        js = rec.joints
+        if len(js) < 2:
+            raise RecordingError("frontend: the joints stream needs at least 2 samples")
 
         # IMU into the base, with lever-arm terms when T_b_imu has a translation.
         T_b_imu = robot.resolve_transform(rec.meta.T_b_imu)
@@ -176,13 +230,18 @@ class FilterPipeline:
         omega = imu.gyro @ R_bi.T
         f_b = imu.acc @ R_bi.T
         if np.linalg.norm(r) > 0:
-            w_dot = finite_difference_velocity(t, omega, cfg.leg_odometry.dq_cutoff_hz)
+            w_dot = finite_difference_velocity(t_imu, omega, cfg.leg_odometry.dq_cutoff_hz)
             f_b = f_b - np.cross(w_dot, r) - np.cross(omega, np.cross(omega, r))
 
-        # Joints at the IMU stamps, then kinematics of every sample at once.
-        js = rec.joints
-        if len(js) < 2:
-            raise RecordingError("frontend: the joints stream needs at least 2 samples")
+        # Steps: the IMU stamps, plus the joint stamps inside IMU gaps (legs and camera carry on).
+        use_camera = cfg.camera and rec.camera is not None and len(rec.camera) > 0
+        t, imu_ok, omega, f_b, q_att_extra = _bridge_imu_gaps(
+            t_imu, omega, f_b, js.t_ns, rec, robot, cfg, use_camera, warnings
+        )
+        dt = np.zeros(t.size)
+        dt[1:] = np.diff(t).astype(np.float64) * 1e-9  # from timestamps, never a nominal rate
+
+        # Joints at the step stamps, then kinematics of every sample at once.
         jmap = robot.joint_map(js.names)
         q_log = interp_columns(js.t_ns, js.q, t)
         src = cfg.leg_odometry.dq_source
@@ -199,6 +258,11 @@ class FilterPipeline:
         legs = tuple(robot.legs)
 
         contact, force = self._contact(rec, legs, t, q_all, v_all, dt)
+        feet = rec.feet
+        if feet is not None and resolve_mode(cfg.contact.mode, feet, js) != "torque":
+            # Where the feet stream has no samples, stance is unknown: no leg odometry there.
+            covered = covered_by(feet.t_ns, t, round(cfg.contact.max_gap_s * 1e9))
+            contact = contact & covered[:, None]
         cone = np.zeros_like(contact)
         if cfg.slip.enabled and cfg.slip.friction_cone:
             if force is None:
@@ -221,7 +285,6 @@ class FilterPipeline:
         del J
 
         # Camera through T_b_c, or nothing.
-        use_camera = cfg.camera and rec.camera is not None and len(rec.camera) > 0
         if use_camera:
             assert rec.camera is not None
             T_b_c = robot.resolve_transform(rec.meta.T_b_c)
@@ -244,6 +307,8 @@ class FilterPipeline:
         n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
         inputs = _KernelInputs(
             dt=dt,
+            imu_ok=imu_ok,
+            q_att_extra=q_att_extra,
             omega=omega,
             f_b=f_b,
             cam=cam,
@@ -255,6 +320,7 @@ class FilterPipeline:
             R0=initial_attitude(f_b[:n_init]),
         )
         out = _run_kernel(inputs, _params(cfg, rec.meta.gravity, use_camera))
+        warnings.extend(leg_warnings(t, contact, out["slip"], cfg))
         runtime = time.perf_counter() - t_start
         return FilterResult(
             t_ns=t.copy(),
@@ -321,9 +387,72 @@ class FilterPipeline:
         return hysteresis(f_est[..., 2], cfg.f_enter, cfg.f_leave), f_est
 
 
+def _bridge_imu_gaps(
+    t_imu: I64,
+    omega: F64,
+    f_b: F64,
+    t_joints: I64,
+    rec: Recording,
+    robot: RobotModel,
+    cfg: FrontendConfig,
+    use_camera: bool,
+    warnings: list[str],
+) -> tuple[I64, BoolA, F64, F64, F64]:
+    """Filter steps (M,) ns: the IMU stamps plus the joint stamps inside IMU gaps longer than
+    ``cfg.imu_gap_s``, and per step: has-IMU flags (M,), omega and f_b (M, 3) in base, and the
+    extra attitude process density (M,) rad²/s.
+
+    On a gap step the angular rate is the camera's (ω_b = R_bc ω_c, as precise as a gyro) where a
+    camera sample lies within ``camera_timeout_s``, else the gyro interpolated across the gap,
+    whose error ``attitude.gap_gyro_std`` covers. f_b is interpolated but never used there.
+    """
+    n = t_imu.size
+    d = np.diff(t_imu)
+    gaps = np.flatnonzero(d > round(cfg.imu_gap_s * 1e9))
+    if gaps.size == 0:
+        return t_imu, np.ones(n, bool), omega, f_b, np.zeros(n)
+    lo = np.searchsorted(t_joints, t_imu[gaps], side="right")
+    hi = np.searchsorted(t_joints, t_imu[gaps + 1], side="left")
+    fill = np.concatenate([t_joints[a:b] for a, b in zip(lo, hi, strict=True)])
+    t = np.union1d(t_imu, fill).astype(np.int64)
+    imu_ok = np.isin(t, t_imu)
+    omega_t = interp_columns(t_imu, omega, t)
+    f_t = interp_columns(t_imu, f_b, t)
+    extra = np.zeros(t.size)
+    virt = np.flatnonzero(~imu_ok)
+    n_cam = 0
+    if virt.size:
+        from_cam = np.zeros(virt.size, bool)
+        if use_camera:
+            assert rec.camera is not None
+            cam = rec.camera
+            T_b_c = robot.resolve_transform(rec.meta.T_b_c)
+            w_b = cam.ang_vel @ T_b_c[:3, :3].T
+            j = np.clip(np.searchsorted(cam.t_ns, t[virt]), 1, max(len(cam) - 1, 1))
+            near = np.minimum(np.abs(t[virt] - cam.t_ns[j - 1]), np.abs(cam.t_ns[j] - t[virt]))
+            from_cam = near <= round(cfg.camera_timeout_s * 1e9)
+            if len(cam) >= 2 and from_cam.any():
+                omega_t[virt[from_cam]] = interp_columns(cam.t_ns, w_b, t[virt[from_cam]])
+            else:
+                from_cam[:] = False
+        n_cam = int(from_cam.sum())
+        extra[virt[~from_cam]] = cfg.attitude.gap_gyro_std**2
+    t0 = t_imu[0]
+    longest = int(np.argmax(d[gaps]))
+    k = int(gaps[longest])
+    warnings.append(
+        f"IMU gaps: {gaps.size} longer than {cfg.imu_gap_s:g} s (longest {d[k] * 1e-9:.3f} s at "
+        f"{(t_imu[k] - t0) * 1e-9:.3f} s), bridged on {virt.size} joint stamps without "
+        f"accelerometer ({n_cam} with the camera's angular rate)"
+    )
+    return t, imu_ok, omega_t, f_t, extra
+
+
 @dataclass(frozen=True)
 class _KernelInputs:
     dt: F64
+    imu_ok: BoolA
+    q_att_extra: F64
     omega: F64
     f_b: F64
     cam: _Camera
@@ -352,6 +481,7 @@ def _params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> F64:
     p[K.USE_CAM_VEL] = float(use_camera and fu.camera_velocity)
     p[K.USE_CAM_POS] = float(use_camera and fu.camera_position)
     p[K.GRAVITY] = gravity
+    p[K.GAP_S], p[K.GAP_ACC_STD], p[K.GAP_GYRO_STD] = cfg.imu_gap_s, fu.gap_acc_std, a.gap_gyro_std
     return p
 
 
@@ -379,7 +509,8 @@ def _run_kernel(inp: _KernelInputs, params: F64) -> dict[str, Any]:
     }
     cam = inp.cam
     K.run_filter(
-        _c(inp.dt), _c(inp.omega), _c(inp.f_b), _c(cam.mag_b), _c(cam.mag_ok, np.bool_),
+        _c(inp.dt), _c(inp.imu_ok, np.bool_), _c(inp.q_att_extra), _c(inp.omega), _c(inp.f_b),
+        _c(cam.mag_b), _c(cam.mag_ok, np.bool_),
         _c(cam.ok, np.bool_), _c(cam.ok, np.bool_), _c(cam.p), _c(cam.R), _c(cam.v),
         _c(inp.p_feet), _c(inp.v_legs), _c(inp.cov_legs), _c(inp.contact, np.bool_),
         _c(inp.cone, np.bool_), _c(inp.R0), _c(params),

@@ -44,6 +44,7 @@ from muse_graph.recording import (
     Meta,
     Recording,
 )
+from muse_graph.sanitize import InputPolicy, clean_samples
 
 # What a damaged bag raises inside rosbags and the storage libraries it uses.
 _CORRUPT = (
@@ -79,14 +80,20 @@ _EXPECTED = {
 }
 
 
-def read_bag(path: Path, topics: TopicMap | None = None) -> LoadedRecording:
-    """Read the bag at ``path`` (see the module docstring for the rules)."""
+def read_bag(
+    path: Path, topics: TopicMap | None = None, policy: InputPolicy | None = None
+) -> LoadedRecording:
+    """Read the bag at ``path`` (see the module docstring for the rules).
+
+    policy: sort, de-duplicate and drop non-finite messages of each topic as
+    :mod:`muse_graph.sanitize` says (noted in ``notes``); None: any such message is an error.
+    """
     path = Path(path)
     topics = topics or TopicMap()
     fallback = rm.typestore(1 if path.suffix == ".bag" else 2)
     try:
         with AnyReader([path], default_typestore=fallback) as reader:
-            return _Reader(reader, path, topics).read()
+            return _Reader(reader, path, topics, policy).read()
     except (DataError, RecordingError):
         raise
     except FileNotFoundError:
@@ -97,10 +104,13 @@ def read_bag(path: Path, topics: TopicMap | None = None) -> LoadedRecording:
 
 
 class _Reader:
-    def __init__(self, reader: AnyReader, path: Path, topics: TopicMap) -> None:
+    def __init__(
+        self, reader: AnyReader, path: Path, topics: TopicMap, policy: InputPolicy | None
+    ) -> None:
         self.r = reader
         self.path = path
         self.topics = topics
+        self.policy = policy
         self.available = {name: info.msgtype or "?" for name, info in reader.topics.items()}
         self.notes: list[str] = []
 
@@ -183,6 +193,7 @@ class _Reader:
         topic: str,
         leaves: Callable[[Any], dict[Leaf, str]],
         check: Callable[[Any, Any, int], None] | None = None,
+        skip_all_nan: bool = False,
     ) -> tuple[Any, np.ndarray, dict[Leaf, np.ndarray]]:
         """(first message, stamps (N,) int64 ns, leaf -> (N,) values) of one topic.
 
@@ -221,7 +232,12 @@ class _Reader:
             }
         sec = cols.pop(("header", "stamp", "sec")).astype(np.int64)
         nsec = cols.pop(("header", "stamp", "nanosec")).astype(np.int64)
-        return first, sec * 1_000_000_000 + nsec, cols
+        stamps = sec * 1_000_000_000 + nsec
+        if self.policy is not None:
+            stamps, cols = clean_samples(
+                f"topic {topic}", stamps, cols, self.policy, self.notes, skip_all_nan
+            )
+        return first, stamps, cols
 
     def _vectors(self, cols: dict[Leaf, np.ndarray], *prefixes: Leaf) -> np.ndarray:
         """(N, 3 per prefix) float64 of the x, y, z leaves under each prefix (w too for quats)."""
@@ -395,7 +411,9 @@ class _Reader:
         names = list(feet_t)
         stamps, forces = [], []
         for n in names:
-            _, t, c = self._columns(feet_t[n], lambda _: _vec_leaves(("wrench", "force")))
+            _, t, c = self._columns(
+                feet_t[n], lambda _: _vec_leaves(("wrench", "force")), skip_all_nan=True
+            )
             if t.size > 1 and (np.diff(t) <= 0).any():
                 i = int(np.argmax(np.diff(t) <= 0)) + 1
                 raise RecordingError(

@@ -27,6 +27,7 @@ from muse_graph.recording import (
     Meta,
     Recording,
 )
+from muse_graph.sanitize import InputPolicy, clean_samples
 
 FILES = {
     "imu": "imu.csv",
@@ -141,6 +142,10 @@ class _Table:
                 first = fh.readline()
         except OSError as exc:
             raise DataError(f"cannot read {path}: {exc.strerror}") from None
+        except UnicodeDecodeError:
+            raise DataError(f"{path}: not a text file (it is not UTF-8)") from None
+        if not first:
+            raise DataError(f"{path}: the file is empty (a CSV needs a header row and samples)")
         self.columns = [c.strip() for c in first.strip().split(",")] if first.strip() else []
         if not self.columns or self.columns[0] != "t_ns":
             raise DataError(f"{path}: the header row must start with t_ns, got {first.strip()!r}")
@@ -163,6 +168,11 @@ class _Table:
             # numpy appends advice about its own API after a ';' that means nothing to users
             raise DataError(f"{path}: {str(exc).split('; use')[0]}") from None
         self._index = {c: i - 1 for i, c in enumerate(self.columns) if i}
+
+    def clean(self, stream: str, policy: InputPolicy, notes: list[str]) -> None:
+        """Sort, de-duplicate and drop non-finite rows as ``policy`` says (see sanitize)."""
+        self.t_ns, cols = clean_samples(stream, self.t_ns, {"values": self.values}, policy, notes)
+        self.values = cols["values"]
 
     def has(self, name: str) -> bool:
         return name in self._index
@@ -311,12 +321,17 @@ _PARSERS = {
 }
 
 
-def read_csv_folder(path: Path) -> LoadedRecording:
-    """Read a CSV folder (see the module docstring)."""
+def read_csv_folder(path: Path, policy: InputPolicy | None = None) -> LoadedRecording:
+    """Read a CSV folder (see the module docstring).
+
+    policy: sort, de-duplicate and drop non-finite rows as :mod:`muse_graph.sanitize` says
+    (noted in ``notes``); None: any such row is an error.
+    """
     path = Path(path)
     if not path.is_dir():
         raise DataError(f"CSV folder not found: {path}")
     streams: dict[str, object] = {}
+    notes: list[str] = []
     for name, fname in FILES.items():
         f = path / fname
         if not f.exists():
@@ -325,10 +340,12 @@ def read_csv_folder(path: Path) -> LoadedRecording:
             streams[name] = None
             continue
         try:
-            streams[name] = _PARSERS[name](_Table(f))
+            tab = _Table(f)
+            if policy is not None:
+                tab.clean(name, policy, notes)
+            streams[name] = _PARSERS[name](tab)
         except RecordingError as exc:
             raise RecordingError(f"{f}: {exc}") from None
-    notes: list[str] = []
     meta_path = path / META_FILE
     if meta_path.exists():
         meta = meta_from_yaml(meta_path.read_text(), str(meta_path), path)

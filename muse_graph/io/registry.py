@@ -22,6 +22,7 @@ from muse_graph.io.bag_writer import Storage, write_bag
 from muse_graph.io.csv_folder import read_csv_folder, write_csv_folder
 from muse_graph.io.loaded import LoadedRecording
 from muse_graph.recording import Recording
+from muse_graph.sanitize import InputPolicy
 
 FORMATS = ("ros1", "ros2", "csv")
 Format = Literal["ros1", "ros2", "csv"]
@@ -52,9 +53,17 @@ def detect_format(path: Path) -> str:
 
 
 def read_recording(
-    path: Path, format: str = "auto", topics: TopicMap | None = None
+    path: Path,
+    format: str = "auto",
+    topics: TopicMap | None = None,
+    policy: InputPolicy | None = None,
 ) -> LoadedRecording:
-    """Load a recording with its provenance (see :class:`LoadedRecording`)."""
+    """Load a recording with its provenance (see :class:`LoadedRecording`).
+
+    policy: clean each stream's samples as :func:`muse_graph.sanitize.clean_samples` does,
+    noting what changed in ``notes``; None (default): unsorted, repeated or non-finite samples
+    are an error.
+    """
     path = Path(path)
     fmt = detect_format(path) if format == "auto" else format
     if fmt not in FORMATS:
@@ -62,7 +71,7 @@ def read_recording(
     if not path.exists():
         raise DataError(f"recording not found: {path}")
     if fmt == "csv":
-        loaded = read_csv_folder(path)
+        loaded = read_csv_folder(path, policy)
         if topics is not None and topics.explicit():
             loaded.notes.append("the topic map applies to bags only; ignored for a CSV folder")
         return loaded
@@ -70,14 +79,20 @@ def read_recording(
         raise DataError(f"{path}: a ROS 1 bag must be a .bag file")
     if fmt == "ros2" and path.suffix == ".bag":
         raise DataError(f"{path}: a .bag file is ROS 1, not ROS 2")
-    return read_bag(path, topics)
+    return read_bag(path, topics, policy)
 
 
-def load_recording(path: Path, format: str = "auto", topics: TopicMap | None = None) -> Recording:
+def load_recording(
+    path: Path,
+    format: str = "auto",
+    topics: TopicMap | None = None,
+    policy: InputPolicy | None = None,
+) -> Recording:
     """Read the recording at ``path``: a ROS 1 .bag, a ROS 2 bag (directory or .mcap file) or a
-    CSV folder. ``format`` "auto" guesses it from the path; ``topics`` maps bag topics to streams.
+    CSV folder. ``format`` "auto" guesses it from the path; ``topics`` maps bag topics to streams;
+    ``policy`` cleans samples (see :func:`read_recording`).
     """
-    return read_recording(path, format, topics).recording
+    return read_recording(path, format, topics, policy).recording
 
 
 def guess_output_format(path: Path) -> str:

@@ -194,13 +194,14 @@ class RobotModel:
         if dup:
             raise RobotError(f"joint name(s) {dup} appear more than once in the log")
         extra = [n for n in names if n not in model_joints]
-        if extra and unknown == "error":
-            raise RobotError(
-                f"unknown joint name(s) {extra} for robot {self.name}; "
-                f"the URDF's joints are {list(model_joints)}"
-            )
         leg_joints = {j for leg in self.legs for j in self.leg_joints(leg)}
         missing_leg = [j for j in model_joints if j in leg_joints and j not in names]
+        if extra and unknown == "error":
+            lacks = f" and lacks leg joint(s) {missing_leg}" if missing_leg else ""
+            raise RobotError(
+                f"unknown joint name(s) {extra} for robot {self.name}{lacks}; "
+                f"the URDF's joints are {list(model_joints)}"
+            )
         if missing_leg:
             raise RobotError(
                 f"the log lacks leg joint(s) {missing_leg} of robot {self.name}; "

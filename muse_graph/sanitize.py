@@ -1,0 +1,268 @@
+"""Input sanitising: turn messy logs into a valid Recording, or stop with one clear message.
+
+Two stages (README "When things go wrong" lists what each message means):
+
+- :func:`clean_samples`, which readers call on one stream's raw arrays before the stream is
+  built. Timestamps that go backwards are an error naming the stream and the index, or are
+  sorted (stably) when ``dataset.sort`` is true. Samples that repeat a timestamp are dropped
+  (the first one is kept) and counted. Samples holding NaN or inf are dropped and counted while
+  they are at most ``dataset.max_bad_fraction`` of the stream, otherwise it is an error.
+- :func:`check_recording` on the built Recording, before any estimator runs. The run keeps
+  only the time span where both imu and joints have data. IMU and joint gaps longer than
+  ``dataset.max_gap_s`` are an error naming the time. Shorter gaps, and gaps or missing ends of
+  feet and ground truth, become warnings. The mean accelerometer norm at rest must lie in
+  [9.0, 10.6] m/s² (a log in g or in mg fails here with a units hint).
+
+Times in messages are seconds from the first IMU sample.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+
+from muse_graph.errors import RecordingError
+from muse_graph.recording import Recording, Stream
+
+if TYPE_CHECKING:
+    from muse_graph.config import DatasetConfig
+
+I64 = NDArray[np.int64]
+K = TypeVar("K")
+Stamp = int | np.integer[Any]
+
+ACC_REST_RANGE = (9.0, 10.6)  # m/s²: g is 9.78-9.83 on Earth; the band allows a scale error
+GAP_PERIODS = 3.0  # an interval this many median periods long means samples are missing
+REST_WINDOW_S = 0.5  # length of the quiet stretch that counts as rest, s
+REST_GYRO_RMS = 0.1  # rad/s: a standing robot's gyro is noise only
+REST_ACC_REL_STD = 0.03  # relative spread of |f| at rest (walking makes it 10-50 %)
+
+
+@dataclass(frozen=True)
+class InputPolicy:
+    """How lenient the checks are (the ``dataset`` keys of the same names).
+
+    max_gap_s: longest tolerated interval in the imu and joints streams, s.
+    max_bad_fraction: largest fraction of a stream's samples that may hold NaN or inf (dropped).
+    sort: sort a stream whose timestamps go backwards instead of stopping.
+    """
+
+    max_gap_s: float = 2.0
+    max_bad_fraction: float = 0.01
+    sort: bool = False
+
+    @classmethod
+    def from_dataset(cls, ds: DatasetConfig) -> InputPolicy:
+        """The policy that a config's ``dataset`` section sets."""
+        return cls(max_gap_s=ds.max_gap_s, max_bad_fraction=ds.max_bad_fraction, sort=ds.sort)
+
+
+def clean_samples(
+    stream: str,
+    t_ns: I64,
+    columns: Mapping[K, np.ndarray],
+    policy: InputPolicy,
+    notes: list[str],
+    skip_all_nan: bool = False,
+) -> tuple[I64, dict[K, np.ndarray]]:
+    """One stream's stamps (N,) int64 ns and per-sample arrays (N, ...) made strictly increasing
+    and finite (see the module docstring); what was changed is appended to ``notes``.
+
+    stream: the name used in messages (e.g. ``imu.csv`` or ``topic /imu``).
+    skip_all_nan: a float column that is NaN in every sample is a "not logged" marker (ROS
+    normal-force-only wrenches) and does not make samples bad.
+    Raises RecordingError for backwards timestamps (unless ``policy.sort``) and for a share of
+    non-finite samples over ``policy.max_bad_fraction``.
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    cols = {k: np.asarray(v) for k, v in columns.items()}
+    n = int(t.size)
+    if n == 0:
+        return t, cols
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        i = int(back[0]) + 1
+        if not policy.sort:
+            raise RecordingError(
+                f"{stream}: timestamps go backwards at index {i} ({int(t[i - 1])} ns then "
+                f"{int(t[i])} ns); set dataset.sort: true to sort them"
+            )
+        order = np.argsort(t, kind="stable")
+        moved = int((order != np.arange(n)).sum())
+        t = t[order]
+        cols = {k: v[order] for k, v in cols.items()}
+        notes.append(
+            f"{stream}: timestamps went backwards at {back.size} place(s), first at index {i}; "
+            f"sorted ({moved} samples moved)"
+        )
+    dup = np.zeros(n, dtype=bool)
+    dup[1:] = np.diff(t) == 0
+    bad = np.zeros(n, dtype=bool)
+    for v in cols.values():
+        if v.dtype.kind not in "fc" or v.shape[:1] != (n,):
+            continue
+        flat = v.reshape(n, -1)
+        nonfinite = ~np.isfinite(flat)
+        if skip_all_nan:
+            nonfinite &= ~np.isnan(flat).all(axis=0)
+        bad |= nonfinite.any(axis=1)
+    n_bad = int(bad.sum())
+    if n_bad:
+        frac = n_bad / n
+        first = int(np.argmax(bad))
+        if frac > policy.max_bad_fraction:
+            raise RecordingError(
+                f"{stream}: {n_bad} of {n} samples ({frac:.1%}) hold NaN or inf, first at index "
+                f"{first}; more than dataset.max_bad_fraction = {policy.max_bad_fraction:g}"
+            )
+        notes.append(
+            f"{stream}: {n_bad} sample(s) holding NaN or inf dropped ({frac:.2%} of {n}, first "
+            f"at index {first})"
+        )
+    if dup.any():
+        notes.append(
+            f"{stream}: {int(dup.sum())} sample(s) with a duplicated timestamp dropped (first at "
+            f"index {int(np.argmax(dup))})"
+        )
+    drop = dup | bad
+    if drop.any():
+        keep = ~drop
+        t = t[keep]
+        cols = {k: (v[keep] if v.shape[:1] == (n,) else v) for k, v in cols.items()}
+    return t, cols
+
+
+def _period_s(s: Stream) -> float:
+    """Median sample interval of a stream with >= 2 samples, s."""
+    return float(np.median(np.diff(s.t_ns))) * 1e-9
+
+
+def check_recording(
+    rec: Recording, policy: InputPolicy | None = None
+) -> tuple[Recording, list[str]]:
+    """The part of ``rec`` an estimator can use, and warnings about what is missing.
+
+    Raises RecordingError when imu or joints have fewer than 2 samples or do not overlap, when
+    either has a gap over ``policy.max_gap_s``, and when the accelerometer norm at rest is
+    outside [9.0, 10.6] m/s².
+    """
+    policy = policy or InputPolicy()
+    warnings: list[str] = []
+    imu, js = rec.imu, rec.joints
+    for s in (imu, js):
+        if len(s) < 2:
+            raise RecordingError(f"{s.name}: {len(s)} sample(s); a run needs at least 2")
+    origin = int(imu.t_ns[0])
+
+    def at(t: Stamp) -> float:
+        return (int(t) - origin) * 1e-9
+
+    lo = max(int(imu.t_ns[0]), int(js.t_ns[0]))
+    hi = min(int(imu.t_ns[-1]), int(js.t_ns[-1]))
+    spans = (
+        f"imu {at(imu.t_ns[0]):.3f}–{at(imu.t_ns[-1]):.3f} s, "
+        f"joints {at(js.t_ns[0]):.3f}–{at(js.t_ns[-1]):.3f} s"
+    )
+    if hi <= lo:
+        raise RecordingError(f"imu and joints do not overlap in time ({spans})")
+    tol = round(2 * max(_period_s(imu), _period_s(js)) * 1e9)
+    starts = min(int(imu.t_ns[0]), int(js.t_ns[0]))
+    ends = max(int(imu.t_ns[-1]), int(js.t_ns[-1]))
+    if lo - starts > tol or ends - hi > tol:
+        warnings.append(
+            f"imu and joints overlap over {at(lo):.3f}–{at(hi):.3f} s only ({spans}): the run "
+            "uses that span"
+        )
+        rec = rec.slice(lo, hi + 1)
+
+    for s in (rec.imu, rec.joints):
+        if len(s) < 2:
+            raise RecordingError(f"{s.name}: fewer than 2 samples where imu and joints overlap")
+        d = np.diff(s.t_ns) * 1e-9
+        over = np.flatnonzero(d > policy.max_gap_s)
+        if over.size:
+            i = int(over[0])
+            raise RecordingError(
+                f"{s.name}: gap of {d[i]:.3f} s at t={at(s.t_ns[i]):.3f} s (after sample {i}) is "
+                f"longer than dataset.max_gap_s = {policy.max_gap_s:g} s"
+            )
+    for other in (rec.imu, rec.joints, rec.feet, rec.groundtruth):
+        if other is not None:
+            warnings.extend(_gap_warnings(other, lo, hi, at))
+    warnings.extend(_check_accelerometer(rec, at))
+    return rec, warnings
+
+
+def _gap_warnings(s: Stream, lo: int, hi: int, at: Callable[[Stamp], float]) -> list[str]:
+    """Warnings about missing samples of one stream inside the run's span [lo, hi] ns."""
+    if len(s) == 0:
+        return [f"{s.name}: no samples within the span of imu and joints"]
+    if len(s) < 2:
+        return [f"{s.name}: a single sample within the span of imu and joints"]
+    out = []
+    d = np.diff(s.t_ns)
+    period = float(np.median(d))
+    big = np.flatnonzero(d > GAP_PERIODS * period)
+    if big.size:
+        j = int(big[np.argmax(d[big])])
+        out.append(
+            f"{s.name}: {big.size} gap(s) longer than {GAP_PERIODS:g} sample periods, longest "
+            f"{d[j] * 1e-9:.3f} s at t={at(s.t_ns[j]):.3f} s"
+        )
+    late = int(s.t_ns[0]) - lo
+    early = hi - int(s.t_ns[-1])
+    if late > GAP_PERIODS * period:
+        out.append(f"{s.name}: starts {late * 1e-9:.3f} s late, at t={at(s.t_ns[0]):.3f} s")
+    if early > GAP_PERIODS * period:
+        out.append(f"{s.name}: ends {early * 1e-9:.3f} s early, at t={at(s.t_ns[-1]):.3f} s")
+    return out
+
+
+def rest_accelerometer_norm(rec: Recording) -> tuple[float, int, int] | None:
+    """(mean |f| in m/s², start ns, end ns) of the first stretch of REST_WINDOW_S where the
+    gyro RMS is under REST_GYRO_RMS and |f| varies by under REST_ACC_REL_STD; None if none."""
+    imu = rec.imu
+    if len(imu) < 4:
+        return None
+    n_win = max(2, round(REST_WINDOW_S / _period_s(imu)))
+    n_blocks = len(imu) // n_win
+    if n_blocks == 0:
+        return None
+    m = n_blocks * n_win
+    a = np.linalg.norm(imu.acc[:m], axis=1).reshape(n_blocks, n_win)
+    w = np.sqrt(np.mean(np.sum(imu.gyro[:m] ** 2, axis=1).reshape(n_blocks, n_win), axis=1))
+    mean = a.mean(axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = a.std(axis=1) / mean
+    rest = np.flatnonzero((w < REST_GYRO_RMS) & (rel < REST_ACC_REL_STD) & (mean > 0))
+    if rest.size == 0:
+        return None
+    b = int(rest[0])
+    return float(mean[b]), int(imu.t_ns[b * n_win]), int(imu.t_ns[(b + 1) * n_win - 1])
+
+
+def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[str]:
+    got = rest_accelerometer_norm(rec)
+    if got is None:
+        return [
+            "imu: no rest period found (quiet gyro and steady accelerometer for "
+            f"{REST_WINDOW_S:g} s): accelerometer units not checked"
+        ]
+    norm, t0, t1 = got
+    lo, hi = ACC_REST_RANGE
+    if lo <= norm <= hi:
+        return []
+    if 0.9 < norm < 1.1:
+        hint = "it looks like units of g: multiply the accelerometer by 9.81"
+    elif 900 < norm < 1100:
+        hint = "it looks like units of mg: multiply the accelerometer by 0.00981"
+    else:
+        hint = "check its units and scale"
+    raise RecordingError(
+        f"imu: the accelerometer's mean norm at rest ({at(t0):.1f}–{at(t1):.1f} s) is {norm:.3g} "
+        f"m/s², outside [{lo}, {hi}] m/s² (specific force in m/s², about 9.81 at rest); {hint}"
+    )
