@@ -2,9 +2,9 @@
 
 Each sweep runs from scratch into a fresh temporary folder (no finished runs to skip), so the
 time includes the workers' start-up (spawned processes import the stack once each) and every
-run's simulation, estimators and evaluation. Run it with ``python -m benchmarks sweep``; the
-environment variables ``SWEEPS=keyframe_period,camera_noise`` and ``WORKERS=1,2`` choose the
-sweeps and worker counts.
+run's simulation (an empty recording cache each time), estimators and evaluation. Run it with
+``python -m benchmarks sweep``; the environment variables ``SWEEPS=keyframe_period,camera_noise``
+and ``WORKERS=1,2`` choose the sweeps and worker counts.
 """
 
 from __future__ import annotations
@@ -29,6 +29,8 @@ def main() -> None:
         spec = ROOT / "configs" / "sweeps" / f"{name}.yaml"
         for w in workers:
             with tempfile.TemporaryDirectory(prefix=f"bench_sweep_{name}_") as tmp:
+                # an empty recording cache: every measurement simulates its recordings
+                os.environ["MUSE_GRAPH_CACHE"] = str(Path(tmp) / "cache")
                 t0 = time.perf_counter()
                 res = run_sweep(spec, out=Path(tmp) / name, workers=w, progress=False)
                 wall = time.perf_counter() - t0
