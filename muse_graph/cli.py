@@ -69,10 +69,6 @@ def main() -> None:
     except MuseGraphError as exc:
         typer.echo(f"error: {exc}", err=True)
         sys.exit(2)
-    except KeyboardInterrupt:
-        # Ctrl-C: outputs are written atomically, so nothing half-written remains.
-        typer.echo("interrupted", err=True)
-        sys.exit(130)
 
 
 if __name__ == "__main__":

@@ -44,7 +44,10 @@ class Stream:
     t_ns: I64
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.t_ns)
+        try:
+            t = np.asarray(self.t_ns)
+        except (TypeError, ValueError) as exc:
+            raise RecordingError(f"{self.name}.t_ns is not an array ({exc})") from None
         if t.ndim != 1:
             raise RecordingError(f"{self.name}.t_ns must be 1-D, got shape {t.shape}")
         if t.size and not np.issubdtype(t.dtype, np.integer):
@@ -59,21 +62,29 @@ class Stream:
                     f"({self.t_ns[i - 1]} ns then {self.t_ns[i]} ns)"
                 )
         n = t.size
+        required = self._required_fields()
         for f in self._array_fields():
             v = getattr(self, f)
             if v is None:
+                if f in required:
+                    raise RecordingError(f"{self.name}.{f} is required")
                 continue
-            arr = np.asarray(v)
-            if arr.dtype != np.bool_:
-                arr = arr.astype(np.float64)
-                if arr.size and not np.isfinite(arr).all():
-                    i = _first(~np.isfinite(arr))
-                    raise RecordingError(f"{self.name}.{f}: non-finite value at index {i}")
+            try:
+                arr = np.asarray(v)
+                if arr.dtype.kind not in "biuf":  # complex, strings, objects: not sensor data
+                    raise TypeError(f"dtype {arr.dtype}")
+                if arr.dtype != np.bool_:
+                    arr = arr.astype(np.float64)
+            except (TypeError, ValueError) as exc:
+                raise RecordingError(f"{self.name}.{f}: not a numeric array ({exc})") from None
             if arr.ndim == 0 or arr.shape[0] != n:
                 raise RecordingError(
                     f"{self.name}.{f}: length {arr.shape[0] if arr.ndim else 0} does not match "
                     f"{n} timestamps"
                 )
+            if arr.dtype != np.bool_ and arr.size and not np.isfinite(arr).all():
+                i = _first(~np.isfinite(arr))
+                raise RecordingError(f"{self.name}.{f}: non-finite value at index {i}")
             if f in self._quat_fields:
                 if arr.shape[1:] != (4,):
                     raise RecordingError(f"{self.name}.{f}: quaternions must be (N, 4)")
@@ -90,6 +101,14 @@ class Stream:
 
     def _check_shapes(self) -> None:
         """Hook for per-stream shape checks beyond the first axis."""
+
+    @classmethod
+    def _required_fields(cls) -> set[str]:
+        return {
+            f.name
+            for f in dataclasses.fields(cls)
+            if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+        }
 
     @classmethod
     def _array_fields(cls) -> list[str]:

@@ -13,7 +13,8 @@ Two stages (README "When things go wrong" lists what each message means):
   feet and ground truth, become warnings. The mean accelerometer norm at rest must lie in
   [9.0, 10.6] m/s² (a log in g or in mg fails here with a units hint).
 
-Times in messages are seconds from the first IMU sample.
+Times in messages are seconds from the start of the run (the first IMU sample, or the start of
+the imu/joints overlap when the streams start apart).
 """
 
 from __future__ import annotations
@@ -174,10 +175,11 @@ def check_recording(
     ends = max(int(imu.t_ns[-1]), int(js.t_ns[-1]))
     if lo - starts > tol or ends - hi > tol:
         warnings.append(
-            f"imu and joints overlap over {at(lo):.3f}–{at(hi):.3f} s only ({spans}): the run "
-            "uses that span"
+            f"imu and joints overlap over {at(lo):.3f}–{at(hi):.3f} s only ({spans}, from the "
+            "first IMU sample): the run uses that span, whose start is t=0 in later messages"
         )
         rec = rec.slice(lo, hi + 1)
+        origin = lo
 
     for s in (rec.imu, rec.joints):
         if len(s) < 2:
