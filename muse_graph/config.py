@@ -471,7 +471,8 @@ class BackendCameraConfig(StrictModel):
 
 
 class BackendIsam2Config(StrictModel):
-    """iSAM2 settings (also used inside the fixed-lag smoother)."""
+    """iSAM2 settings (also used inside the fixed-lag smoother, whose factorization is
+    ``fixed_lag_factorization``)."""
 
     relinearize_threshold: float = Field(
         0.01, gt=0, description="relinearize variables whose delta exceeds this"
@@ -498,6 +499,12 @@ class BackendConfig(StrictModel):
         "frontend", description="linearization points: the front end's states, or pim.predict"
     )
     fixed_lag_s: float = Field(2.0, gt=0, description="fixed-lag smoother window, s")
+    fixed_lag_factorization: Literal["cholesky", "qr"] = Field(
+        "qr",
+        description="linear solver of the fixed-lag smoother: qr, because the unobservable "
+        "absolute position and yaw grow weaker against the stiff IMU chain until Cholesky fails "
+        "(long_trot: at 526 s, window condition number ~1e14); cholesky is ~2x faster",
+    )
     batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
     covariances: bool = Field(True, description="compute keyframe marginal covariances")
     recover: bool = Field(

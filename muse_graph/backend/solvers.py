@@ -97,11 +97,11 @@ def hold_linearization_point(
     return smoother.getLinearizationPoint()
 
 
-def _isam2_params(cfg: BackendConfig) -> gtsam.ISAM2Params:
+def _isam2_params(cfg: BackendConfig, factorization: str | None = None) -> gtsam.ISAM2Params:
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
     p.relinearizeSkip = cfg.isam2.relinearize_skip
-    p.setFactorization(cfg.isam2.factorization.upper())
+    p.setFactorization((factorization or cfg.isam2.factorization).upper())
     return p
 
 
@@ -318,9 +318,17 @@ def solve_fixed_lag(
 ) -> SmootherResult:
     """IncrementalFixedLagSmoother with a window of ``cfg.fixed_lag_s`` seconds. Each keyframe's
     reported state is its estimate just before it leaves the window (the rest: the final one).
-    ``on_update(k)`` is called after each update (e.g. to sample memory in a benchmark)."""
+    ``on_update(k)`` is called after each update (e.g. to sample memory in a benchmark).
+
+    The window's linear system is solved by ``cfg.fixed_lag_factorization`` (QR by default):
+    its marginal prior carries the absolute position and yaw, which no measurement observes, so
+    their information falls as the run goes on while the IMU and bias links stay stiff; on the
+    10-min long_trot the window's Hessian reaches a condition number ~1e14 and Cholesky (which
+    squares the Jacobian's condition number) declares it indeterminant at 526 s. QR works on the
+    Jacobian (condition ~1e7) and runs through."""
     lag = cfg.fixed_lag_s
-    smoother = gtsam.IncrementalFixedLagSmoother(lag, _isam2_params(cfg))
+    params = _isam2_params(cfg, cfg.fixed_lag_factorization)
+    smoother = gtsam.IncrementalFixedLagSmoother(lag, params)
     lin_point = hold_linearization_point(smoother)
     warnings = list(problem.warnings)
     upd: list[float] = []

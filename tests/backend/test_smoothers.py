@@ -8,7 +8,7 @@ import pytest
 from backend_samples import analytic_recording
 
 from muse_graph.backend import SmootherError, build_problem, run_smoother
-from muse_graph.backend.solvers import solve_isam2
+from muse_graph.backend.solvers import solve_fixed_lag, solve_isam2
 from muse_graph.config import BackendConfig
 from muse_graph.geometry import quat_to_rot
 
@@ -158,3 +158,28 @@ def test_held_linearization_point_reaches_custom_factors_without_copy() -> None:
     assert len({id(c) for c in calls}) > 1 and all(c.size() >= 1 for c in calls), (
         "without the held wrapper pybind11 passes a new copy per evaluation"
     )
+
+
+def test_fixed_lag_qr_solves_a_window_cholesky_finds_indeterminant(biased) -> None:
+    """A bias walk 100x slower than the BMI088's makes the bias links ~1e4x stiffer than the
+    bias prior: the same kind of conditioning that long runs reach through the unobservable
+    position and yaw. Cholesky gives up on it; the default QR factorization solves it exactly."""
+    rec, leg = biased
+    cfg = BackendConfig()
+    cfg.prior.source = "groundtruth"
+    cfg.prior.acc_bias_sigma = 1.0
+    cfg.prior.gyro_bias_sigma = 0.5
+    cfg.covariances = False
+    cfg.recover = False
+    cfg.imu.gyro_bias_rw = 2e-7
+    cfg.imu.acc_bias_rw = 3e-6
+    assert cfg.fixed_lag_factorization == "qr", "QR is the fixed-lag default"
+    problem = build_problem(rec, cfg, leg)
+    kf = solve_fixed_lag(problem, cfg).keyframes
+    gt = rec.groundtruth
+    i = np.searchsorted(gt.t_ns, kf.t_ns)
+    err = np.linalg.norm(kf.position - gt.position[i], axis=1).max()
+    assert err < 1e-3, f"fixed lag (QR) keyframe position error {err:.2e} m on exact data"
+    cfg.fixed_lag_factorization = "cholesky"
+    with pytest.raises(SmootherError, match="indeterminant system near"):
+        solve_fixed_lag(problem, cfg)
