@@ -471,8 +471,7 @@ class BackendCameraConfig(StrictModel):
 
 
 class BackendIsam2Config(StrictModel):
-    """iSAM2 settings (also used inside the fixed-lag smoother, whose factorization is
-    ``fixed_lag_factorization``)."""
+    """iSAM2 settings (also used by the fixed lag, except the factorization: its own key)."""
 
     relinearize_threshold: float = Field(
         0.01, gt=0, description="relinearize variables whose delta exceeds this"
