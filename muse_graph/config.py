@@ -429,8 +429,17 @@ class BackendLegConfig(StrictModel):
     """Leg-velocity factors from the front end's stance-leg base velocity."""
 
     enabled: bool = Field(True, description="add one leg-velocity factor per keyframe")
-    window_s: float = Field(
-        0.02, gt=0, description="width of the averaging window centred on each keyframe, s"
+    window_s: float | None = Field(
+        None,
+        gt=0,
+        description="width of the averaging window centred on each keyframe, s; null: the "
+        "keyframe's own cell (midpoint to midpoint), so every leg sample is used exactly once "
+        "(0.02 s when the samples cannot be transported)",
+    )
+    transport: bool = Field(
+        True,
+        description="move each leg sample to the keyframe time with the IMU and the front end's "
+        "attitude before averaging (needs the front end's result)",
     )
     min_sigma: float = Field(
         0.005, ge=0, description="isotropic sigma floor added to the averaged R1, m/s"

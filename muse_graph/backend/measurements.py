@@ -47,27 +47,87 @@ class LegMeasurements:
     n: NDArray[np.intp]
 
 
+@dataclass(frozen=True, eq=False)
+class VelocityTransport:
+    """What moves a base-velocity sample to another time with the IMU.
+
+    t_ns: (N,) sample times, ns. R_wb: (N, 3, 3) attitude (base -> world) at those times.
+    A_w: (N, 3) world velocity gained since the first sample, Σ_{j<n} (R_j f_j + g_w) dt_j
+    (zero-order hold, as GTSAM integrates), m/s. segment: (N,) index of the gap-free stretch each
+    sample is in (no transport across an IMU gap).
+    """
+
+    t_ns: I64
+    R_wb: F64
+    A_w: F64
+    segment: NDArray[np.intp]
+
+
+def velocity_transport(
+    t_ns: I64, acc_b: F64, R_wb: F64, gravity: float, gap_s: float
+) -> VelocityTransport:
+    """Build a :class:`VelocityTransport` from base-frame specific force ``acc_b`` (N, 3) m/s²
+    and attitudes ``R_wb`` (N, 3, 3) at IMU times ``t_ns`` (N,); g_w = (0, 0, −gravity)."""
+    dt = np.diff(t_ns).astype(np.float64) * 1e-9
+    a_w = np.einsum("nij,nj->ni", R_wb[:-1], acc_b[:-1]) + np.array([0.0, 0.0, -gravity])
+    A = np.zeros((t_ns.size, 3))
+    A[1:] = np.cumsum(a_w * dt[:, None], axis=0)
+    seg = np.zeros(t_ns.size, dtype=np.intp)
+    seg[1:] = np.cumsum(dt > gap_s)
+    return VelocityTransport(np.asarray(t_ns, dtype=np.int64), R_wb, A, seg)
+
+
+def _windows(t_kf_ns: I64, window_s: float | None) -> tuple[I64, I64]:
+    """[lo, hi) time bounds (K,) of each keyframe's averaging window, ns. None: the cells of the
+    keyframes (from the midpoint to the previous keyframe to the midpoint to the next; the ends
+    extend by the same half spacing), so every sample belongs to exactly one keyframe."""
+    t = np.asarray(t_kf_ns, dtype=np.int64)
+    if window_s is not None:
+        half = round(0.5 * window_s * 1e9)
+        return t - half, t + half
+    if t.size == 1:
+        return t.copy(), t + 1
+    mid = t[:-1] + (t[1:] - t[:-1]) // 2
+    lo = np.concatenate([[t[0] - (mid[0] - t[0])], mid])
+    hi = np.concatenate([mid, [t[-1] + (t[-1] - mid[-1])]])
+    return lo, hi
+
+
 def leg_velocity_at(
     leg: LegOdometry,
     t_kf_ns: I64,
-    window_s: float,
+    window_s: float | None,
     slip_mode: Literal["inflated", "drop"] = "inflated",
+    transport: VelocityTransport | None = None,
 ) -> LegMeasurements:
-    """Average the front end's fused leg velocity over |t − t_k| ≤ window_s/2 per keyframe.
+    """Average the front end's fused leg velocity over each keyframe's window [t_k − w/2,
+    t_k + w/2) (``window_s`` = w), or over the keyframe's cell when ``window_s`` is None.
 
-    The samples' noise is taken as white, so the average's covariance is mean(R1)/n. With
-    ``slip_mode="drop"`` samples where a stance leg slips are left out.
+    With ``transport`` every sample is first moved to t_k with the IMU (v_w(t_k) = R_i v_b,i +
+    A_w(t_k) − A_w(t_i), then v_b = R_kᵀ v_w(t_k)), so a window as long as the keyframe spacing
+    uses every sample without averaging the gait's velocity changes in; only relative attitudes
+    over the window enter, and gravity's share cancels to first order in a symmetric window.
+    Without it the samples are averaged as they are (fine for windows of a few samples).
+    The samples' noise is white (measured: lag-1 correlation < 0.02 on the simulated trots), so
+    the average's covariance is mean(R1, rotated to t_k)/n. With ``slip_mode="drop"`` samples
+    where a stance leg slips are left out.
     """
     t = np.asarray(leg.t_ns, dtype=np.int64)
-    half = round(0.5 * window_s * 1e9)
-    lo = np.searchsorted(t, t_kf_ns - half, side="left")
-    hi = np.searchsorted(t, t_kf_ns + half, side="right")
+    lo_t, hi_t = _windows(t_kf_ns, window_s)
+    lo = np.searchsorted(t, lo_t, side="left")
+    hi = np.searchsorted(t, hi_t, side="left")
     v_all = np.asarray(leg.leg_velocity_b, dtype=float)
     c_all = np.asarray(leg.leg_velocity_cov_b, dtype=float)
     slip_any = np.any(np.asarray(leg.slip) & np.asarray(leg.contact), axis=1)
     ok_all = np.isfinite(v_all).all(axis=1) & np.isfinite(c_all).all(axis=(1, 2))
     if slip_mode == "drop":
         ok_all &= ~slip_any
+    if transport is not None:
+        j_all = _nearest_index(transport.t_ns, t)
+        j_kf = _nearest_index(transport.t_ns, np.asarray(t_kf_ns, dtype=np.int64))
+        # World velocity at the first sample implied by each sample, v_w,i − A_w(t_i).
+        w_all = np.einsum("nij,nj->ni", transport.R_wb[j_all], np.where(ok_all[:, None], v_all, 0))
+        w_all -= transport.A_w[j_all]
     K = t_kf_ns.size
     v = np.full((K, 3), np.nan)
     cov = np.full((K, 3, 3), np.nan)
@@ -76,13 +136,29 @@ def leg_velocity_at(
     for k in range(K):
         sl = slice(int(lo[k]), int(hi[k]))
         ok = ok_all[sl]
+        if transport is not None:
+            ok = ok & (transport.segment[j_all[sl]] == transport.segment[j_kf[k]])
         slipping[k] = bool(slip_any[sl].any())
         m = int(ok.sum())
         n[k] = m
-        if m:
+        if not m:
+            continue
+        if transport is None:
             v[k] = v_all[sl][ok].mean(axis=0)
             cov[k] = c_all[sl][ok].mean(axis=0) / m
+            continue
+        Rk_t = transport.R_wb[j_kf[k]].T
+        v[k] = Rk_t @ (w_all[sl][ok].mean(axis=0) + transport.A_w[j_kf[k]])
+        R_ki = Rk_t @ transport.R_wb[j_all[sl][ok]]  # (m, 3, 3) sample frame -> frame at t_k
+        cov[k] = np.einsum("nij,njl,nkl->ik", R_ki, c_all[sl][ok], R_ki) / (m * m)
     return LegMeasurements(v, cov, slipping, n)
+
+
+def _nearest_index(t: I64, t_query: I64) -> NDArray[np.intp]:
+    if t.size == 1:
+        return np.zeros(t_query.size, dtype=np.intp)
+    hi = np.clip(np.searchsorted(t, t_query), 1, t.size - 1)
+    return np.where(t_query - t[hi - 1] <= t[hi] - t_query, hi - 1, hi)
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,13 +28,20 @@ from muse_graph.backend.imu import (
     preintegration_params,
 )
 from muse_graph.backend.keyframes import imu_gaps, select_keyframes
-from muse_graph.backend.measurements import LegOdometry, camera_at, leg_velocity_at
+from muse_graph.backend.measurements import (
+    LegOdometry,
+    camera_at,
+    leg_velocity_at,
+    velocity_transport,
+)
 from muse_graph.config import BackendConfig
 from muse_graph.geometry import quat_to_rot, rot_to_quat
 from muse_graph.recording import Recording
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
+
+UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 samples at 250 Hz)
 
 
 @dataclass(eq=False)
@@ -213,7 +220,15 @@ def build_problem(
 
     legs = None
     if cfg.leg.enabled and front is not None:
-        legs = leg_velocity_at(front, kf_t, cfg.leg.window_s, cfg.leg.slip)
+        transport = None
+        if cfg.leg.transport and hasattr(front, "quat"):
+            R_wb = quat_to_rot(np.asarray(front.quat)[_nearest(front.t_ns, imu.t_ns)])
+            transport = velocity_transport(imu.t_ns, imu.acc, R_wb, rec.meta.gravity, cfg.imu.gap_s)
+        window = cfg.leg.window_s
+        if window is None and transport is None:
+            # Untransported samples keep the gait's velocity changes: average only a few.
+            window = UNTRANSPORTED_WINDOW_S
+        legs = leg_velocity_at(front, kf_t, window, cfg.leg.slip, transport)
     cams = None
     if cfg.camera.mode != "off" and rec.camera is not None and len(rec.camera):
         cams = camera_at(rec.camera, kf_t, cfg.camera.max_gap_s)

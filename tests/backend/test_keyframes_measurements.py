@@ -93,3 +93,30 @@ def test_pose_covariance_to_world_by_sampling() -> None:
     want = pose_cov_to_world(R, S)
     scale = np.sqrt(np.outer(np.diag(want), np.diag(want)))
     assert np.abs((got - want) / scale).max() < 0.05, "converted covariance disagrees with samples"
+
+
+def test_transported_leg_average_is_exact_over_whole_cells() -> None:
+    """Exact leg samples v_b = R_wbᵀ v_w along a rotating, accelerating motion: moved to each
+    keyframe with the IMU before averaging, the cell averages equal the true velocity at the
+    keyframe (zero-order hold is exact for constant world acceleration); averaged as they are,
+    they are off by the velocity change over the cell."""
+    from backend_samples import DEFAULT_MOTION, G_W
+
+    from muse_graph.backend.measurements import velocity_transport
+
+    t = (T_IMU - T_IMU[0]) * 1e-9
+    R, _, v = DEFAULT_MOTION.state(t)
+    f_b = np.einsum("nji,j->ni", R, DEFAULT_MOTION.acc_w - G_W)
+    leg = _Leg()
+    leg.leg_velocity_b = np.einsum("nji,nj->ni", R, v)
+    leg.slip[:] = False
+    tr = velocity_transport(T_IMU, f_b, R, gravity=9.81, gap_s=0.05)
+    kf = np.arange(0, T_IMU.size, 25)
+    want = leg.leg_velocity_b[kf]
+    got = leg_velocity_at(leg, T_IMU[kf], None, transport=tr)
+    assert np.all(got.n[1:-1] == 25), f"each inner cell holds 25 samples, got {got.n}"
+    err = np.abs(got.v_b - want).max()
+    assert err < 1e-9, f"transported cell average off by {err:.1e} m/s"
+    plain = leg_velocity_at(leg, T_IMU[kf], None)
+    assert np.abs(plain.v_b - want).max() > 1e-3, "untransported averages should be biased"
+    np.testing.assert_allclose(got.cov_b[3], np.eye(3) * 0.01 / 25, atol=1e-15, err_msg="cov/n")
