@@ -50,7 +50,7 @@ class Stream:
             raise RecordingError(f"{self.name}.t_ns is not an array ({exc})") from None
         if t.ndim != 1:
             raise RecordingError(f"{self.name}.t_ns must be 1-D, got shape {t.shape}")
-        if t.size and not np.issubdtype(t.dtype, np.integer):
+        if (t.size or t.dtype.kind not in "biuf") and not np.issubdtype(t.dtype, np.integer):
             raise RecordingError(f"{self.name}.t_ns must be integer nanoseconds, got {t.dtype}")
         object.__setattr__(self, "t_ns", t.astype(np.int64))
         if t.size > 1:
