@@ -442,7 +442,10 @@ class BackendLegConfig(StrictModel):
         "attitude before averaging (needs the front end's result)",
     )
     min_sigma: float = Field(
-        0.005, ge=0, description="isotropic sigma floor added to the averaged R1, m/s"
+        5e-4,
+        ge=0,
+        description="isotropic sigma added to the averaged R1, m/s: the IMU transport's own error "
+        "(accelerometer noise over half a cell, gravity through the attitude error)",
     )
     slip: Literal["inflated", "drop"] = Field(
         "inflated",

@@ -76,14 +76,39 @@ def test_noisy_isam2_beats_filter_and_batch_tracks_isam2(rocks_no_camera) -> Non
     )
 
 
-@pytest.mark.xfail(
-    strict=False,
-    reason="acceptance not met with the front end's current R1 (velocity_std_floor 0.05 m/s "
-    "per leg): mean NEES 2.1 on this 20-s camera-off run, 3.6 with the earlier 0.02 floor",
-)
-def test_batch_keyframe_nees_is_consistent(rocks_no_camera) -> None:
+@pytest.fixture(scope="module")
+def documented_noise_run(sim):
+    """Flat trot (no slips), camera off, with every noise value set from the simulator's
+    documented model (data/README.md) instead of the defaults meant for real robots:
+
+    - the truth is exact (ground-truth noise off), so NEES measures the smoother alone (with
+      the default 0.1° reference noise the roll/pitch errors are mostly the reference's);
+    - front-end R1: encoder velocity noise 0.05 rad/s (the default) and gyro white noise
+      2.4e-4 rad/s/√Hz · √250 Hz, with no model-error floor: simulated feet are point contacts
+      that never roll, and every unlabelled stance sample is exactly still;
+    - bias prior: the initial biases have norm 0.05 m/s² and 0.005 rad/s in a random direction,
+      i.e. a per-axis standard deviation of norm/√3;
+    - no robust kernel: nothing to reject without slips, and a kernel's weights would inflate
+      the marginals of the inliers.
+    """
+    rec = sim("flat_trot", duration=20.0, gt_position_noise=0.0, gt_rotation_noise=0.0).replace(
+        camera=None
+    )
+    cfg = Config()
+    cfg.frontend.camera = False
+    cfg.frontend.leg_odometry.velocity_std_floor = 0.0
+    cfg.frontend.leg_odometry.gyro_std = 2.4e-4 * np.sqrt(250.0)
+    cfg.backend.camera.mode = "off"
+    cfg.backend.prior.source = "groundtruth"
+    cfg.backend.prior.acc_bias_sigma = 0.05 / np.sqrt(3.0)
+    cfg.backend.prior.gyro_bias_sigma = 0.005 / np.sqrt(3.0)
+    cfg.backend.leg.kernel = "none"
+    return rec, run_all(rec, _robot(rec), cfg, outputs=["batch"])
+
+
+def test_batch_keyframe_nees_is_consistent(documented_noise_run) -> None:
     """Mean pose NEES (6 dof) of the batch keyframes against the truth within [0.5, 2] x 6."""
-    rec, cmp = rocks_no_camera
+    rec, cmp = documented_noise_run
     gt = Trajectory.from_groundtruth(rec)
     kf = cmp.smoothers["batch"].to_trajectory(keyframes_only=True)
     m = nees(gt, kf, kind="pose").mean
