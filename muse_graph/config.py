@@ -335,7 +335,19 @@ class FusionConfig(StrictModel):
     camera_position_std: float = Field(
         0.5,
         gt=0,
-        description="camera position noise R3, per axis, m (loose: VIO positions drift)",
+        description="camera position white noise R3, per axis, m",
+    )
+    camera_position_drift: float = Field(
+        0.0,
+        ge=0,
+        description="camera position drift std per metre walked horizontally since the anchor, "
+        "added to R3 on world x and y (VIO drifts ~1% of the distance), m/m",
+    )
+    camera_climb_drift: float = Field(
+        0.0,
+        ge=0,
+        description="camera position drift std per metre climbed or descended since the "
+        "anchor, added to R3 on world z, m/m",
     )
     p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
     p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")

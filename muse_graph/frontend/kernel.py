@@ -52,6 +52,7 @@ def run_filter(
     cam_p,
     cam_R,
     cam_v,
+    cam_pos_drift_var,
     p_feet,
     v_legs_pre,
     cov_legs,
@@ -82,7 +83,9 @@ def run_filter(
     pseudo-magnetometer R_ob^T x_o in base, valid where mag_ok (N,), fresh camera sample where
     mag_fresh; cam_ok: (N,) a camera sample maps to this
     step; cam_p, cam_v: (N, 3) base position and velocity in the camera odometry frame o;
-    cam_R: (N, 3, 3) R_ob; p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
+    cam_R: (N, 3, 3) R_ob; cam_pos_drift_var: (N, 3) camera position drift variance of the
+    step per world axis, m², added to the white R3 (it grows with the path since the anchor);
+    p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
     −(J q̇ + ω_meas × p); cov_legs: (N, L, 3, 3); contact, cone: (N, L) bool; R0: (3, 3) initial
     R_wb. The anchor index is the first camera step (−1 without camera).
     """
@@ -97,7 +100,7 @@ def run_filter(
     n_deb = int(params[N_DEBOUNCE])
     v_enter, v_leave = params[V_SLIP], min(params[V_SLIP_LEAVE], params[V_SLIP])
     cam_vel_cov = params[CAM_VEL_VAR] * np.eye(3)
-    cam_pos_cov = params[CAM_POS_VAR] * np.eye(3)
+    cam_pos_cov = np.zeros((3, 3))
 
     R_bar = R0.copy()
     q_bar = rot_to_quat(R_bar)
@@ -215,6 +218,8 @@ def run_filter(
             if params[USE_CAM_VEL] > 0.5:
                 kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3)
             if params[USE_CAM_POS] > 0.5 and anchor < k:
+                for i in range(3):
+                    cam_pos_cov[i, i] = params[CAM_POS_VAR] + cam_pos_drift_var[k, i]
                 kf_update(x, P, mv3(R_wo, cam_p[k]) + p_wo, cam_pos_cov, 0)
 
         out_p[k] = x[0:3]

@@ -117,16 +117,39 @@ class _Camera:
     mag_b: F64  # pseudo-magnetometer R_ob^T x_o in base
     mag_ok: BoolA  # the latest camera sample is recent enough to feed the observer
     gaps: list[tuple[float, float]]  # dropouts (start, end), s since the first IMU sample
+    pos_drift_var: F64  # (N, 3) drift variance of the camera position per world axis, m²
+
+
+def camera_path_length(t_ns: I64, speed: F64) -> F64:
+    """Distances (M, C) m travelled since the first sample, trapezoidal ∫ speed dt of the
+    speeds (M, C) m/s (from the twist, not from position differences, whose white noise
+    would add up)."""
+    dt = np.diff(t_ns).astype(np.float64) * 1e-9
+    steps = 0.5 * (speed[1:] + speed[:-1]) * dt[:, None]
+    return np.concatenate([np.zeros((1, speed.shape[1])), np.cumsum(steps, axis=0)])
 
 
 def map_camera(
-    cam: CameraStream, T_b_c: F64, t_imu: I64, timeout_s: float, gap_s: float
+    cam: CameraStream,
+    T_b_c: F64,
+    t_imu: I64,
+    timeout_s: float,
+    gap_s: float,
+    R_wb0: F64 | None = None,
+    drift_per_m: float = 0.0,
+    climb_drift_per_m: float = 0.0,
 ) -> _Camera:
     """Camera odometry (pose of c in o, twist of c in c) as base pose and velocity in o.
 
     T_b_c: (4, 4) camera in base. R_ob = R_oc R_cb, p_ob = p_oc + R_oc t_cb and
     v_ob = R_oc (v_c + ω_c × t_cb), with T_cb = T_b_c^{-1}. Each sample is extrapolated to the
     IMU stamp it is applied at (p + v Δt, R Exp(ω_b Δt)).
+
+    Position drift (the camera's error model): std ``drift_per_m`` per metre walked
+    horizontally since the anchor (the first sample used), on world x and y, and
+    ``climb_drift_per_m`` per metre climbed or descended, on world z. Horizontal and vertical
+    are taken in the world the kernel anchors to, R_wo ≈ R_wb0 R_ob(anchor)^T (R_wb0: (3, 3)
+    initial attitude; identity when None).
     """
     R_bc = T_b_c[:3, :3]
     R_cb = R_bc.T
@@ -147,12 +170,20 @@ def map_camera(
     p = p_ob[jj] + v_ob[jj] * age[:, None]
     mag_ok = has & (age <= timeout_s)
     mag_b = R[:, 0, :]  # R_ob^T x_o = first row of R_ob
+    first = int(jj[np.argmax(ok)]) if ok.any() else 0
+    R_wo = (np.eye(3) if R_wb0 is None else R_wb0) @ R_ob[first].T
+    v_w = v_ob @ R_wo.T
+    speed = np.stack([np.hypot(v_w[:, 0], v_w[:, 1]), np.abs(v_w[:, 2])], axis=1)
+    path = camera_path_length(cam.t_ns, speed)
+    s = np.maximum(path[jj] - path[first], 0.0) + speed[jj] * age[:, None]  # (N, 2)
+    h_var = (drift_per_m * s[:, 0]) ** 2
+    pos_drift_var = np.stack([h_var, h_var, (climb_drift_per_m * s[:, 1]) ** 2], axis=1)
     t0 = t_imu[0]
     inside = cam.t_ns[(cam.t_ns >= t0) & (cam.t_ns <= t_imu[-1])]
     edges = np.concatenate([[t0], inside, [t_imu[-1]]])
     big = np.flatnonzero(np.diff(edges) * 1e-9 > gap_s)
     gaps = [((edges[i] - t0) * 1e-9, (edges[i + 1] - t0) * 1e-9) for i in big]
-    return _Camera(ok, p, R, v_ob[jj], mag_b, mag_ok, gaps)
+    return _Camera(ok, p, R, v_ob[jj], mag_b, mag_ok, gaps, pos_drift_var)
 
 
 class FilterPipeline:
@@ -196,6 +227,7 @@ class FilterPipeline:
                 np.tile([1.0, 0.0, 0.0], (n, 1)),
                 np.zeros(n, bool),
                 [],
+                np.zeros((n, 3)),
             ),
             p_feet=np.zeros((n, n_legs, 3)),
             v_legs=np.zeros((n, n_legs, 3)),
@@ -284,11 +316,23 @@ class FilterPipeline:
         )
         del J
 
+        n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
+        R0 = initial_attitude(f_b[:n_init])
+
         # Camera through T_b_c, or nothing.
         if use_camera:
             assert rec.camera is not None
             T_b_c = robot.resolve_transform(rec.meta.T_b_c)
-            cam = map_camera(rec.camera, T_b_c, t, cfg.camera_timeout_s, cfg.camera_gap_warn_s)
+            cam = map_camera(
+                rec.camera,
+                T_b_c,
+                t,
+                cfg.camera_timeout_s,
+                cfg.camera_gap_warn_s,
+                R0,
+                cfg.fusion.camera_position_drift,
+                cfg.fusion.camera_climb_drift,
+            )
             for a, b in cam.gaps:
                 warnings.append(f"camera dropout {a:.1f}–{b:.1f} s")
         else:
@@ -301,10 +345,10 @@ class FilterPipeline:
                 np.tile([1.0, 0.0, 0.0], (n, 1)),
                 np.zeros(n, bool),
                 [],
+                np.zeros((n, 3)),
             )
             warnings.append(CAMERA_OFF_WARNING)
 
-        n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
         inputs = _KernelInputs(
             dt=dt,
             imu_ok=imu_ok,
@@ -317,7 +361,7 @@ class FilterPipeline:
             cov_legs=cov_legs,
             contact=contact,
             cone=cone,
-            R0=initial_attitude(f_b[:n_init]),
+            R0=R0,
         )
         out = _run_kernel(inputs, _params(cfg, rec.meta.gravity, use_camera))
         warnings.extend(leg_warnings(t, contact, out["slip"], cfg))
@@ -512,6 +556,7 @@ def _run_kernel(inp: _KernelInputs, params: F64) -> dict[str, Any]:
         _c(inp.dt), _c(inp.imu_ok, np.bool_), _c(inp.q_att_extra), _c(inp.omega), _c(inp.f_b),
         _c(cam.mag_b), _c(cam.mag_ok, np.bool_),
         _c(cam.ok, np.bool_), _c(cam.ok, np.bool_), _c(cam.p), _c(cam.R), _c(cam.v),
+        _c(cam.pos_drift_var),
         _c(inp.p_feet), _c(inp.v_legs), _c(inp.cov_legs), _c(inp.contact, np.bool_),
         _c(inp.cone, np.bool_), _c(inp.R0), _c(params),
         *out.values(),
