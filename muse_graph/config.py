@@ -503,6 +503,12 @@ class BackendIsam2Config(StrictModel):
     relinearize_skip: int = Field(
         10, ge=1, description="check relinearization every N updates (1: every update, slower)"
     )
+    wildfire_threshold: float = Field(
+        0.01,
+        gt=0,
+        description="back-substitution stops where the update changes less than this (the "
+        "relinearize threshold's units); the final estimate always uses a full one",
+    )
     final_iterations: int = Field(
         10, ge=0, description="extra iSAM2 passes after the last keyframe (final estimate only)"
     )

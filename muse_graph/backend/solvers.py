@@ -97,11 +97,17 @@ def hold_linearization_point(
     return smoother.getLinearizationPoint()
 
 
-def _isam2_params(cfg: BackendConfig, factorization: str | None = None) -> gtsam.ISAM2Params:
+def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Params:
+    """iSAM2 parameters; the fixed-lag smoother's have its own factorization and keep GTSAM's
+    default wildfire threshold (1e-3), since its states are read as they leave the window."""
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
     p.relinearizeSkip = cfg.isam2.relinearize_skip
-    p.setFactorization((factorization or cfg.isam2.factorization).upper())
+    if fixed_lag:
+        p.setFactorization(cfg.fixed_lag_factorization.upper())
+    else:
+        p.setFactorization(cfg.isam2.factorization.upper())
+        p.setOptimizationParams(gtsam.ISAM2GaussNewtonParams(cfg.isam2.wildfire_threshold))
     return p
 
 
@@ -209,7 +215,8 @@ def solve_isam2(
     t = time.perf_counter()
     for _ in range(cfg.isam2.final_iterations):
         isam.update()
-    est = isam.calculateEstimate()
+    # A complete back-substitution: the per-update ones stop at the wildfire threshold.
+    est = isam.calculateBestEstimate()
     upd[-1] += time.perf_counter() - t
     covs = None
     if cfg.covariances:
@@ -349,7 +356,7 @@ def solve_fixed_lag(
     squares the Jacobian's condition number) declares it indeterminant at 526 s. QR works on the
     Jacobian (condition ~1e7) and runs through."""
     lag = cfg.fixed_lag_s
-    params = _isam2_params(cfg, cfg.fixed_lag_factorization)
+    params = _isam2_params(cfg, fixed_lag=True)
     smoother = gtsam.IncrementalFixedLagSmoother(lag, params)
     lin_point = hold_linearization_point(smoother)
     warnings = list(problem.warnings)
