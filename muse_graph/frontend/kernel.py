@@ -172,8 +172,12 @@ def run_filter(
         u_prev = u
         v_pred = x[3:6].copy()
 
-        # Leg odometry with the slip test on the predicted velocity.
+        # Leg odometry with the slip test on the predicted velocity. A leg whose foot speed is
+        # above v_slip but not yet debounced is a suspect: flagged only after n_debounce
+        # samples, but left out of the average already when clean legs remain, so a starting
+        # slide does not pull the velocity the test itself relies on.
         any_good = False
+        any_clean = False
         any_stance = False
         for leg in range(n_legs):
             v_legs[leg] = v_legs_pre[k, leg] + cross(b_hat, p_feet[k, leg])
@@ -190,9 +194,12 @@ def run_filter(
             out_slip[k, leg] = s
             any_stance = any_stance or contact[k, leg]
             any_good = any_good or (contact[k, leg] and not s)
+            any_clean = any_clean or (contact[k, leg] and not s and counters[leg] == 0)
         gain = 1.0
         for leg in range(n_legs):
-            if any_good:
+            if any_clean:
+                use[leg] = contact[k, leg] and not out_slip[k, leg] and counters[leg] == 0
+            elif any_good:
                 use[leg] = contact[k, leg] and not out_slip[k, leg]
             else:
                 use[leg] = contact[k, leg]

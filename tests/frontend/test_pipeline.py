@@ -10,6 +10,7 @@ import pytest
 from muse_graph.config import FrontendConfig
 from muse_graph.errors import RecordingError
 from muse_graph.frontend import CAMERA_OFF_WARNING, FilterPipeline
+from muse_graph.geometry import quat_to_rot
 from muse_graph.recording import FeetStream
 from muse_graph.robot import load_robot
 from tests.frontend.standing import rotation_error_deg, standing_recording
@@ -110,3 +111,28 @@ def test_missing_feet_leg_is_an_error(robot, rec) -> None:
         FilterPipeline(robot, FrontendConfig()).run(bad)
     with pytest.raises(RecordingError, match="torques"):
         FilterPipeline(robot, FrontendConfig(contact={"mode": "torque"})).run(rec)
+
+
+def test_suspect_leg_is_left_out_before_the_slip_flag(robot, rec) -> None:
+    # FL's knee reports an extra 3 rad/s from sample k0 on: its foot appears to slide at
+    # ~0.7 m/s while the other three feet stay still. Before the debounce flags FL, the fused
+    # leg velocity must already follow the three clean legs (FL alone would bias it ~0.2 m/s).
+    js = rec.joints
+    assert js.dq is not None
+    dq = js.dq.copy()
+    k0 = 1000
+    knee = js.names.index(robot.leg_joints("FL")[-1])
+    dq[k0:, knee] += 3.0
+    res = FilterPipeline(robot, FrontendConfig(camera=False, **CFG)).run(
+        rec.replace(joints=dataclasses.replace(js, dq=dq))
+    )
+    fl = res.legs.index("FL")
+    n_deb = FrontendConfig().slip.n_debounce
+    assert not res.slip[k0 : k0 + n_deb - 1, fl].any(), "FL flagged before the debounce"
+    assert res.slip[k0 + n_deb - 1 : k0 + 100, fl].all(), "FL not flagged after the debounce"
+    gt = rec.groundtruth
+    assert gt is not None and gt.velocity is not None
+    R = quat_to_rot(gt.quat[k0 : k0 + 100])
+    v_b = np.einsum("nji,nj->ni", R, gt.velocity[k0 : k0 + 100])
+    err = np.linalg.norm(res.leg_velocity_b[k0 : k0 + 100] - v_b, axis=1).max()
+    assert err < 0.02, f"fused leg velocity off by {err:.3f} m/s while FL slides"
