@@ -13,7 +13,8 @@ Each estimator runs in a fresh ``benchmarks.speed_child`` process pinned to one 
 and handed to the children, so a smoother's or peer's time excludes the front end (the table
 also shows it with the front end added). Writes ``benchmarks/figures/speed.png`` and
 ``speed.json``. MUSE_BENCH_LENGTHS (default "60,300,600") and MUSE_BENCH_SPEED_DURATION
-(rocks length, default 60) shorten the run; MUSE_BENCH_FROM_JSON=1 redraws from speed.json.
+(rocks length, default 60) shorten the run, MUSE_BENCH_CHILD_TIMEOUT (default 600 s wall) bounds
+each child; MUSE_BENCH_FROM_JSON=1 redraws from speed.json.
 """
 
 from __future__ import annotations
@@ -49,7 +50,9 @@ ESTIMATORS = (
 )
 SMOOTHERS = ("isam2", "batch", "fixed_lag")
 GTSAM_SMOOTHERS = ("gtsam_fixed_lag",)
-CHILD_TIMEOUT_S = 3600
+# Wall budget of one child, s: iSAM2 and batch grow superlinearly on long_trot, and a 10-min
+# batch solve on a shared machine takes most of an hour.
+CHILD_TIMEOUT_S = float(os.environ.get("MUSE_BENCH_CHILD_TIMEOUT", "600"))
 # One core: no BLAS/OpenMP thread pools competing for it (GTSAM's wheel has no TBB).
 ONE_THREAD = {
     "MPLBACKEND": "Agg",
@@ -89,21 +92,33 @@ def run_child(workdir: Path, estimator: str, config: str, core: int) -> dict[str
             cwd=ROOT, env={**os.environ, **ONE_THREAD},
         )  # fmt: skip
     except subprocess.TimeoutExpired:
-        return {"estimator": estimator, "error": f"timeout after {CHILD_TIMEOUT_S} s"}
+        return {"estimator": estimator, "error": f"timeout after {CHILD_TIMEOUT_S:.0f} s wall"}
     if p.returncode != 0:
         err = [ln for ln in p.stderr.strip().splitlines() if ln.strip()]
         return {"estimator": estimator, "error": err[-1] if err else f"exit {p.returncode}"}
     return dict(json.loads(p.stdout.strip().splitlines()[-1]))
 
 
-def per_unit(r: Mapping[str, Any]) -> tuple[float, str]:
+def per_unit(r: Mapping[str, Any], key: str = "runtime_s") -> tuple[float, str]:
     """The row's unit cost: ms per keyframe (smoothers), ms per contact update (GTSAM smoothers)
-    or µs per IMU sample (everything else), from the runtime."""
+    or µs per IMU sample (everything else), from its ``key`` time (runtime_s or cpu_s)."""
     if "n_keyframes" in r:
-        return 1e3 * r["runtime_s"] / r["n_keyframes"], "ms/kf"
+        return 1e3 * r[key] / r["n_keyframes"], "ms/kf"
     if r["estimator"] in GTSAM_SMOOTHERS:
-        return 1e3 * r["runtime_s"] / max(r["n_events"], 1), "ms/upd"
-    return 1e6 * r["runtime_s"] / r["n_imu"], "µs/sample"
+        return 1e3 * r[key] / max(r["n_events"], 1), "ms/upd"
+    return 1e6 * r[key] / r["n_imu"], "µs/sample"
+
+
+def _finished(
+    runs: Mapping[float, Sequence[Mapping[str, Any]]], name: str
+) -> list[tuple[float, Mapping[str, Any]]]:
+    """(length, row) of every run of ``name`` that finished, shortest first."""
+    out = []
+    for L in sorted(runs):
+        r = next((x for x in runs[L] if x["estimator"] == name), None)
+        if r is not None and "error" not in r:
+            out.append((L, r))
+    return out
 
 
 def _len(seconds: float) -> str:
@@ -115,8 +130,15 @@ def _rtf(dur: float, s: float) -> float:
     return dur / s if s > 0 else float("inf")
 
 
+def front_end_s(rows: Sequence[Mapping[str, Any]], fallback: float) -> float:
+    """The pinned filter child's runtime (what a smoother needs first), else ``fallback``."""
+    f = next((r for r in rows if r["estimator"] == "filter" and "error" not in r), None)
+    return float(f["runtime_s"]) if f else fallback
+
+
 def main_table(rows: Sequence[Mapping[str, Any]], front_s: float) -> str:
-    """Markdown table of one recording's rows (see the module docstring)."""
+    """Markdown table of one recording's rows (see the module docstring); ``front_s``: the
+    front end's runtime added in the "with front end" column."""
     by = {r["estimator"]: r for r in rows if "error" not in r}
     ekf = by.get("gtsam_ekf")
     fl = by.get("gtsam_fixed_lag")
@@ -151,34 +173,38 @@ def main_table(rows: Sequence[Mapping[str, Any]], front_s: float) -> str:
 
 
 def scaling_table(runs: Mapping[float, Sequence[Mapping[str, Any]]]) -> str:
-    """Runtime, RTF and unit cost per estimator for each long_trot length, and the unit-cost
-    ratio longest / shortest (1.0 = linear growth)."""
+    """Wall runtime, CPU time, unit cost by CPU time and peak RSS per estimator for each
+    long_trot length, and the CPU unit-cost ratio longest / shortest finished run (1.0 = linear
+    growth; CPU time because other jobs share the machine)."""
     lengths = sorted(runs)
-    head = " | ".join(f"{_len(L)}: s / RTF / cost / RSS" for L in lengths)
+    head = " | ".join(f"{_len(L)}: wall s / CPU s / cost (CPU) / RSS MB" for L in lengths)
     lines = [
-        f"| estimator | {head} | cost {_len(lengths[-1])} / {_len(lengths[0])} |",
+        f"| estimator | {head} | cost ratio, longest / {_len(lengths[0])} |",
         "|---|" + "---:|" * (len(lengths) + 1),
     ]
+    base = [next((x for x in runs[L] if x["estimator"] == "baseline"), {}) for L in lengths]
+    lines.append(
+        "| baseline | " + " | ".join(f"RSS {b.get('peak_rss_mb', float('nan')):.0f}" for b in base)
+        + " | |"
+    )  # fmt: skip
     for name in ESTIMATORS[1:]:
-        cells, costs = [], []
+        cells = []
         for L in lengths:
             r = next((x for x in runs[L] if x["estimator"] == name), None)
             if r is None or "error" in r:
                 cells.append("failed" + (f": {r['error'][:80]}" if r else ""))
-                costs.append(float("nan"))
                 continue
-            cost, unit = per_unit(r)
-            costs.append(cost)
-            rtf = _rtf(r["duration_s"], r["runtime_s"])
+            cost, unit = per_unit(r, "cpu_s")
             cells.append(
-                f"{r['runtime_s']:.1f} / {rtf:.0f} / {cost:.3g} {unit} / {r['peak_rss_mb']:.0f}"
+                f"{r['runtime_s']:.1f} / {r['cpu_s']:.1f} / {cost:.3g} {unit} / "
+                f"{r['peak_rss_mb']:.0f}"
             )
-        ratio = (
-            costs[-1] / costs[0]
-            if np.isfinite(costs[0]) and np.isfinite(costs[-1])
-            else float("nan")
-        )
-        lines.append(f"| {name} | " + " | ".join(cells) + f" | {ratio:.2f} |")
+        done = _finished(runs, name)
+        ratio = ""
+        if len(done) > 1 and done[0][0] == lengths[0]:
+            c = per_unit(done[-1][1], "cpu_s")[0] / per_unit(done[0][1], "cpu_s")[0]
+            ratio = f"{c:.2f} ({_len(done[-1][0])})"
+        lines.append(f"| {name} | " + " | ".join(cells) + f" | {ratio} |")
     return "\n".join(lines)
 
 
@@ -211,16 +237,18 @@ def goals(
     if runs:
         lengths = sorted(runs)
         for name in ("filter", "isam2", "batch", "fixed_lag"):
-            rs = [next((x for x in runs[L] if x["estimator"] == name), {}) for L in lengths]
-            if any("error" in r or not r for r in rs):
-                out.append(f"{name}: linear growth not measurable (a run failed)")
+            done = _finished(runs, name)
+            if len(done) < 2 or done[0][0] != lengths[0]:
+                out.append(f"{name}: linear growth not measurable (runs failed)")
                 continue
-            c = [per_unit(r)[0] for r in rs]
-            ratio = c[-1] / c[0]
-            verdict = "MET" if ratio <= 1.3 else "NOT MET"
+            ratio = per_unit(done[-1][1], "cpu_s")[0] / per_unit(done[0][1], "cpu_s")[0]
+            span = f"{_len(done[-1][0])} / {_len(done[0][0])}"
+            verdict = "MET" if ratio <= 1.3 and done[-1][0] == lengths[-1] else "NOT MET"
+            missing = [_len(L) for L in lengths if L not in dict(done)]
+            note = f"; {', '.join(missing)} did not finish" if missing else ""
             out.append(
-                f"{name}: unit cost {_len(lengths[-1])} / {_len(lengths[0])} = "
-                f"{ratio:.2f} (linear = 1; goal <= 1.3): {verdict}"
+                f"{name}: CPU cost per unit {span} = {ratio:.2f} (linear = 1; goal <= 1.3)"
+                f"{note}: {verdict}"
             )
     return out
 
@@ -231,7 +259,9 @@ def figure(
     path: Path,
     title: str,
 ) -> None:
-    """(a) real-time factor per estimator on the main recording; (b) runtime vs length."""
+    """(a) real-time factor per estimator on the main recording (bars: wall time, the issue's
+    definition; marks: CPU time, what the shared machine does not distort); (b) CPU time vs
+    long_trot length (CPU because the machine's load changed between lengths)."""
     from matplotlib.ticker import NullFormatter
 
     from muse_graph.plots.style import DOUBLE_WIDTH_IN, new_figure, paper_style
@@ -243,7 +273,10 @@ def figure(
         names = [r["estimator"] for r in ok]
         rtf = [_rtf(r["duration_s"], r["runtime_s"]) for r in ok]
         colors = [style(n)["color"] for n in names]
-        ax1.bar(range(len(ok)), rtf, color=colors)
+        ax1.bar(range(len(ok)), rtf, color=colors, label="wall time")
+        cpu = [_rtf(r["duration_s"], r["cpu_s"]) for r in ok]
+        ax1.plot(range(len(ok)), cpu, "k_", ms=9, mew=1.2, ls="none", label="CPU time")
+        ax1.legend(frameon=False, loc="upper right")
         ax1.set_yscale("log")
         ax1.axhline(1.0, color="k", lw=0.6)
         ax1.set_xticks(range(len(ok)), names, rotation=30, ha="right")
@@ -258,7 +291,7 @@ def figure(
                 r = next((x for x in runs[L] if x["estimator"] == name), None)
                 if r is not None and "error" not in r:
                     xs.append(L / 60)
-                    ys.append(r["runtime_s"])
+                    ys.append(r["cpu_s"])
             st = style(name)
             ax2.plot(
                 xs, ys, marker="o", ms=3, label=st["label"], color=st["color"], ls=st["linestyle"]
@@ -271,7 +304,7 @@ def figure(
         ax2.set_xticks([L / 60 for L in lengths], [f"{L / 60:g}" for L in lengths])
         ax2.xaxis.set_minor_formatter(NullFormatter())
         ax2.set_xlabel("long_trot length [min]")
-        ax2.set_ylabel("runtime [s]")
+        ax2.set_ylabel("CPU time [s]")
         ax2.grid(True, which="both")
         ax2.legend(ncol=2, frameon=False, fontsize=5.5)
         FIG_DIR.mkdir(parents=True, exist_ok=True)
@@ -326,6 +359,7 @@ def main() -> None:
         json_path.write_text(json.dumps(doc))
     runs = {float(v["duration"]): v["rows"] for k, v in doc.items() if k.startswith("long_")}
     main_doc = doc["main"]
+    front_s = front_end_s(main_doc["rows"], main_doc["front_s"])
     print(
         f"speed: one core (cpu {doc['core']}), one process per estimator; {doc['date']}, commit "
         f"{doc['commit']}; load average {doc['loadavg_start'][0]:.2f} -> "
@@ -333,11 +367,11 @@ def main() -> None:
     )
     print(
         f"\n{main_doc['scenario']} {main_doc['duration']:.0f} s (front end for the smoothers: "
-        f"{main_doc['front_s']:.2f} s)\n"
+        f"{front_s:.2f} s, the filter row)\n"
     )
-    print(main_table(main_doc["rows"], main_doc["front_s"]))
+    print(main_table(main_doc["rows"], front_s))
     if runs:
-        print("\nlong_trot, cost vs length (runtime s / RTF / unit cost / peak RSS MB)\n")
+        print("\nlong_trot, cost vs length (baseline: imports + inputs only)\n")
         print(scaling_table(runs))
         longest = runs[max(runs)]
         print("\nflat per-update cost on the longest run:")
