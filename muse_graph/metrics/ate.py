@@ -15,7 +15,7 @@ from numpy.typing import NDArray
 from muse_graph.metrics.alignment import Alignment, compute_alignment
 from muse_graph.metrics.association import Method, associate
 from muse_graph.metrics.rotation import quat_angle, relative_quat
-from muse_graph.metrics.stats import statistics
+from muse_graph.metrics.stats import TransRotErrors, statistics
 from muse_graph.metrics.trajectory import Trajectory
 
 F64 = NDArray[np.float64]
@@ -23,7 +23,7 @@ I64 = NDArray[np.int64]
 
 
 @dataclass(frozen=True)
-class AteResult:
+class AteResult(TransRotErrors):
     """Per-pose ATE errors (M,) over the M associated poses, and the alignment used.
 
     t_ns: (M,) the estimate's stamps. trans_m, rot_deg, z_m: errors. ref, est: the associated
@@ -37,16 +37,6 @@ class AteResult:
     alignment: Alignment
     ref: Trajectory
     est: Trajectory
-
-    @property
-    def stats(self) -> dict[str, float]:
-        """Translation error statistics, m."""
-        return statistics(self.trans_m)
-
-    @property
-    def rot_stats(self) -> dict[str, float]:
-        """Rotation-angle error statistics, degrees."""
-        return statistics(self.rot_deg)
 
     @property
     def z_stats(self) -> dict[str, float]:

@@ -18,7 +18,7 @@ from muse_graph.metrics.alignment import Alignment, compute_alignment
 from muse_graph.metrics.association import Method, associate
 from muse_graph.metrics.pairs import rpe_pairs
 from muse_graph.metrics.rotation import quat_angle, quat_rotate, relative_quat
-from muse_graph.metrics.stats import statistics
+from muse_graph.metrics.stats import TransRotErrors
 from muse_graph.metrics.trajectory import Trajectory
 
 F64 = NDArray[np.float64]
@@ -26,7 +26,7 @@ IntA = NDArray[np.intp]
 
 
 @dataclass(frozen=True)
-class RpeResult:
+class RpeResult(TransRotErrors):
     """Per-pair RPE errors (K,) for pairs (i, j) of associated poses, and the settings used.
 
     i, j: (K,) indices into the associated trajectories. trans_m, rot_deg: errors.
@@ -41,16 +41,6 @@ class RpeResult:
     delta_unit: str
     all_pairs: bool
     alignment: Alignment
-
-    @property
-    def stats(self) -> dict[str, float]:
-        """Translation error statistics, m."""
-        return statistics(self.trans_m)
-
-    @property
-    def rot_stats(self) -> dict[str, float]:
-        """Rotation-angle error statistics, degrees."""
-        return statistics(self.rot_deg)
 
     def to_dict(self) -> dict[str, dict[str, float]]:
         """{"trans_m": stats, "rot_deg": stats}."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 STAT_NAMES: tuple[str, ...] = ("rmse", "mean", "median", "std", "min", "max")
 
@@ -23,3 +23,20 @@ def statistics(errors: ArrayLike) -> dict[str, float]:
         "min": float(np.min(e)),
         "max": float(np.max(e)),
     }
+
+
+class TransRotErrors:
+    """Mixin of error results holding per-pose ``trans_m`` (M,) m and ``rot_deg`` (M,) degrees."""
+
+    trans_m: NDArray[np.float64]
+    rot_deg: NDArray[np.float64]
+
+    @property
+    def stats(self) -> dict[str, float]:
+        """Translation error statistics, m."""
+        return statistics(self.trans_m)
+
+    @property
+    def rot_stats(self) -> dict[str, float]:
+        """Rotation-angle error statistics, degrees."""
+        return statistics(self.rot_deg)
