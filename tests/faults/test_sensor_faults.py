@@ -244,9 +244,15 @@ def test_every_leg_slipping_is_down_weighted(
     # DESIGN §5.3: with only slipping stance legs left, R1 is multiplied by the gain ...
     ratio = a.leg_velocity_cov_b[only_slip] / b.leg_velocity_cov_b[only_slip]
     assert np.allclose(ratio, gain, rtol=1e-9), f"R1 ratio {ratio.min()}..{ratio.max()}, not {gain}"
-    # ... and while a good stance leg remains the slipping ones leave the average unweighted.
-    ratio = a.leg_velocity_cov_b[mixed] / b.leg_velocity_cov_b[mixed]
-    assert np.allclose(ratio, 1.0, rtol=1e-9), "R1 inflated although a good stance leg remained"
+    # ... and while a good stance leg remains the slipping ones leave the average and R1 is not
+    # inflated. The two runs' states differ, so their not-yet-debounced "suspect" legs (left out
+    # too) may differ, and R1 scales with the number of legs averaged: at most 4x either way,
+    # far from the 1e3 gain.
+    tr = np.trace(a.leg_velocity_cov_b[mixed], axis1=1, axis2=2)
+    ratio = tr / np.trace(b.leg_velocity_cov_b[mixed], axis1=1, axis2=2)
+    assert ((ratio > 0.2) & (ratio < 5.0)).all(), (
+        f"R1 inflated although a good stance leg remained: ratio {ratio.min()}..{ratio.max()}"
+    )
     gt = loaded.groundtruth.interpolate(a.t_ns[mixed])
     v_true = np.einsum("nji,nj->ni", quat_to_rot(gt.quat), gt.velocity)
     err_a = np.linalg.norm(a.leg_velocity_b[mixed] - v_true, axis=1).mean()
