@@ -117,25 +117,31 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
 
 
 @njit(cache=True)
+def _scalar_update(x, P, h0, h1, h2, y, r):
+    """One scalar Kalman update of the 6-state (x, P), in place, for the measurement
+    y = h·δθ + noise (variance r) with h = (h0, h1, h2) acting on the attitude part."""
+    ph = np.empty(6)
+    for a in range(6):
+        ph[a] = P[a, 0] * h0 + P[a, 1] * h1 + P[a, 2] * h2  # P h^T
+    s = ph[0] * h0 + ph[1] * h1 + ph[2] * h2 + r
+    innov = y - (x[0] * h0 + x[1] * h1 + x[2] * h2)
+    for a in range(6):
+        x[a] += ph[a] / s * innov
+    for a in range(6):
+        ka = ph[a] / s
+        for c in range(6):
+            P[a, c] -= ka * ph[c]
+
+
+@njit(cache=True)
 def _scalar_updates(x, P, H3, y, r):
     """Sequential scalar Kalman updates of the 6-state (x, P) with rows H3 (3, 3) on δθ.
 
     y: (3,) innovation z − h(x̄) at x = 0 (the linear model's offset); r: per-row variance.
     With a diagonal R this equals the batch update. x (6,), P (6, 6) are updated in place.
     """
-    ph = np.empty(6)
     for i in range(3):
-        h0, h1, h2 = H3[i, 0], H3[i, 1], H3[i, 2]
-        for a in range(6):
-            ph[a] = P[a, 0] * h0 + P[a, 1] * h1 + P[a, 2] * h2  # P H^T
-        s = ph[0] * h0 + ph[1] * h1 + ph[2] * h2 + r
-        innov = y[i] - (x[0] * h0 + x[1] * h1 + x[2] * h2)
-        for a in range(6):
-            x[a] += ph[a] / s * innov
-        for a in range(6):
-            ka = ph[a] / s
-            for c in range(6):
-                P[a, c] -= ka * ph[c]
+        _scalar_update(x, P, H3[i, 0], H3[i, 1], H3[i, 2], y[i], r)
 
 
 @njit(cache=True)
@@ -160,17 +166,7 @@ def _heading_update(x, P, R_bar, m_b, m_n, r):
     n_dir[1] = hx / hn
     # d(m_w) = (R̄ δθ) × m_w = −S(m_w) R̄ δθ; dφ = n · d(m_w) / |m_w,xy|
     h = -mtv3(mm3(skew(m_w), R_bar), n_dir) / hn
-    ph = np.empty(6)
-    for a in range(6):
-        ph[a] = P[a, 0] * h[0] + P[a, 1] * h[1] + P[a, 2] * h[2]
-    s = ph[0] * h[0] + ph[1] * h[1] + ph[2] * h[2] + r
-    innov = -phi - (x[0] * h[0] + x[1] * h[1] + x[2] * h[2])
-    for a in range(6):
-        x[a] += ph[a] / s * innov
-    for a in range(6):
-        ka = ph[a] / s
-        for c in range(6):
-            P[a, c] -= ka * ph[c]
+    _scalar_update(x, P, h[0], h[1], h[2], -phi, r)
 
 
 @njit(cache=True)
