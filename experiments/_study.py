@@ -10,8 +10,10 @@ from typing import Any
 
 from muse_graph.config import Config, config_from_dict, load_config
 from muse_graph.experiment import RunResult, run_experiment
+from muse_graph.plots import DOUBLE_WIDTH_IN, new_figure, paper_style, plot_xyz_with_tables
 from muse_graph.recording import Recording
 from muse_graph.results import ESTIMATOR_METRIC_KEYS, atomic_run_dir
+from muse_graph.run_figures import fig2_tables, xyz_series
 from muse_graph.tables import csv_table, markdown_table, rows_of_runs
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -111,6 +113,21 @@ class Study:
             }  # paths as they will be after the rename
             self.result = StudyResult(self.out, rows, self.figures, runs)
         return self._ctx.__exit__(*exc)
+
+
+FIG2_SHOWN = ("groundtruth", "camera", "filter", "isam2")
+
+
+def fig2_figure(st: Study, res: RunResult, title: str) -> None:
+    """Add the paper's Fig. 2 (x, y, z against time with ATE/RPE tables) of one run to a study:
+    ground truth, camera, MUSE filter and iSAM2, at double column width."""
+    series = xyz_series(res.aligned, res.t0_ns, FIG2_SHOWN)
+    shown = {n: m for n, m in res.metrics["estimators"].items() if n in FIG2_SHOWN}
+    with paper_style():
+        fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
+        plot_xyz_with_tables(fig, series, fig2_tables(shown), t0_s=0.0)
+        fig.suptitle(title, fontsize=8)
+        st.figure(fig)
 
 
 def _moved(r: RunResult, tmp: Path, out: Path) -> RunResult:

@@ -13,14 +13,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from experiments._study import Study, StudyResult, cli, study_config
+from experiments._study import Study, StudyResult, cli, fig2_figure, study_config
 from muse_graph.config import config_from_dict
 from muse_graph.experiment import load_input
-from muse_graph.plots import DOUBLE_WIDTH_IN, new_figure, paper_style, plot_xyz_with_tables
-from muse_graph.run_figures import fig2_tables, xyz_series
 
 CONFIGS = ("rocks_slippery", "rocks_slippery_no_camera", "rocks_slippery_no_camera_no_slip")
-SHOWN = ("groundtruth", "camera", "filter", "isam2")
 
 
 def run(
@@ -45,13 +42,7 @@ def run(
     with Study(out, force, quiet) as st:
         runs = {name: st.run(name, cfg, recording=rec) for name, cfg in cfgs.items()}
         res = runs[CONFIGS[0]]
-        series = xyz_series(res.aligned, res.t0_ns, SHOWN)
-        shown = {n: m for n, m in res.metrics["estimators"].items() if n in SHOWN}
-        with paper_style():
-            fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
-            plot_xyz_with_tables(fig, series, fig2_tables(shown), t0_s=0.0)
-            fig.suptitle("Slippery rocks: ground truth vs T265 vs MUSE (+ iSAM2)", fontsize=8)
-            st.figure(fig)
+        fig2_figure(st, res, "Slippery rocks: ground truth vs T265 vs MUSE (+ iSAM2)")
     assert st.result is not None
     return st.result
 
