@@ -1,5 +1,6 @@
 # Trot over rocks with slippery patches (the paper's Fig. 2, right), camera on, slip
-# detection on (DESIGN reference values written out because this is the ablation's baseline).
+# detection on (the slip settings written out because this is the ablation's baseline; DESIGN's
+# reference v_slip is 0.15 m/s, see configs/sweeps/slip_threshold.yaml).
 dataset:
   simulate:
     scenario: rocks_slippery_trot
@@ -8,7 +9,8 @@ frontend:
   camera: true
   slip:
     enabled: true
-    v_slip: 0.15
-    n_debounce: 3
+    v_slip: 0.07
+    v_slip_leave: 0.03
+    n_debounce: 2
     slip_covariance_gain: 1000.0
 estimators: [camera, filter, isam2, batch]

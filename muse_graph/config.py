@@ -253,15 +253,16 @@ class SlipConfig(StrictModel):
 
     enabled: bool = Field(True, description="run slip detection (false: every stance leg is good)")
     v_slip: float = Field(
-        0.15,
+        0.07,
         gt=0,
-        description="horizontal foot speed in world above which a stance foot slips, m/s",
+        description="horizontal foot speed in world above which a stance foot slips, m/s "
+        "(DESIGN's reference 0.15 misses a quarter of slow slips; see BENCHMARKS.md)",
     )
     n_debounce: int = Field(
-        3, ge=1, description="consecutive samples above v_slip before a leg is flagged"
+        2, ge=1, description="consecutive samples above v_slip before a leg is flagged"
     )
     v_slip_leave: float = Field(
-        0.05,
+        0.03,
         ge=0,
         description="a slipping stance foot stays flagged until its horizontal speed falls below "
         "this, m/s (capped at v_slip)",

@@ -1,7 +1,6 @@
 """Issue 5 acceptance on simulated recordings (the session ``sim`` fixture).
 
-Durations are shortened to keep the suite fast (noise-off tracking: 20 s instead of 60 s; the
-60 s figures are measured by benchmarks/bench_frontend.py). The static test uses the full 300 s.
+The noise-off tests run the issue's full 60 s; the slip test 30 s; the static test the full 300 s.
 """
 
 from __future__ import annotations
@@ -36,8 +35,8 @@ def run(robot, rec, key, **cfg) -> FilterResult:
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
-    rec = sim(scenario, duration=20.0, noise=False)
-    res = run(robot, rec, (scenario, 20.0, False))
+    rec = sim(scenario, duration=60.0, noise=False)
+    res = run(robot, rec, (scenario, 60.0, False))
     # The filter's world is its own initial pose: SE3-align as the evaluation does; a static
     # robot's positions coincide (SE3 undetermined), so there the first poses are aligned.
     align = "origin" if scenario == "static" else "se3"
@@ -48,8 +47,8 @@ def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_noise_off_proprioceptive_velocity(sim, robot, scenario) -> None:
-    rec = sim(scenario, duration=20.0, noise=False)
-    res = run(robot, rec, (scenario, 20.0, False), camera=False)
+    rec = sim(scenario, duration=60.0, noise=False)
+    res = run(robot, rec, (scenario, 60.0, False), camera=False)
     assert rec.groundtruth is not None and rec.groundtruth.velocity is not None
     assert rec.feet is not None and rec.feet.gt_slip is not None
     # Compare world velocities in the true world: rotate by the initial heading offset.
@@ -65,9 +64,9 @@ def test_slip_detection_precision_recall(sim, robot) -> None:
     rec = sim("rocks_slippery_trot", duration=30.0)
     assert rec.feet is not None and rec.feet.gt_slip is not None
     assert rec.feet.gt_slip.any(), "scenario has no labelled slips"
-    # The simulator draws peak slip speeds in 0.1-0.5 m/s with 0.04 s ramps, so a 0.15 m/s
-    # threshold cannot see about a fifth of the labelled samples: use 0.1 m/s here.
-    res = run(robot, rec, ("rocks", 30.0, True), camera=False, slip={"v_slip": 0.1})
+    # Default slip settings. The simulator draws peak slip speeds in 0.1-0.5 m/s with 0.04 s
+    # ramps, so DESIGN's 0.15 m/s reference threshold could not see a quarter of the labels.
+    res = run(robot, rec, ("rocks", 30.0, True), camera=False)
     p, r = precision_recall(res.slip, rec.feet.gt_slip)
     assert p >= 0.9, f"slip precision {p:.3f} < 0.9"
     assert r >= 0.8, f"slip recall {r:.3f} < 0.8"

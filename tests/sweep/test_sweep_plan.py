@@ -121,10 +121,10 @@ def test_hash_ignores_spelling_and_key_order() -> None:
 
 
 def test_the_same_config_twice_is_one_run() -> None:
-    # 0.15 m/s is the documented default of frontend.slip.v_slip (DESIGN §6)
+    # 0.07 m/s is the documented default of frontend.slip.v_slip (configs/README.md)
     plan = plan_of(
         {
-            "variants": [{"frontend.slip.v_slip": 0.15}, {"frontend.slip.enabled": True}],
+            "variants": [{"frontend.slip.v_slip": 0.07}, {"frontend.slip.enabled": True}],
             "recordings": [SIM],
         }
     )
