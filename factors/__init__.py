@@ -1,13 +1,15 @@
 """Custom GTSAM factors of muse-graph: plain error functions plus factor builders.
 
 - :mod:`factors.leg_velocity`: base-frame leg-odometry velocity on (Pose3, world velocity).
-- :mod:`factors.camera`: camera relative-pose (between) and absolute-pose factors through ``T_b_c``.
+- :mod:`factors.camera`: camera relative-pose (between), absolute-pose and drifting-anchor
+  factors through ``T_b_c``.
 - :mod:`factors.noise`: slip-aware Gaussian noise models and optional robust kernels.
 """
 
 from factors.camera import (
     adjoint,
     camera_absolute_factor,
+    camera_anchor_factor,
     camera_between_factor,
     camera_to_base_covariance,
 )
@@ -18,6 +20,7 @@ __all__ = [
     "KERNELS",
     "adjoint",
     "camera_absolute_factor",
+    "camera_anchor_factor",
     "camera_between_factor",
     "camera_to_base_covariance",
     "gaussian_noise",

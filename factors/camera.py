@@ -10,6 +10,9 @@ right perturbation T·Exp(ξ), i.e. expressed in the child (body or camera) fram
   whose error is e = Log(Z_b⁻¹ X_i⁻¹ X_j) (6,) in the base frame at j.
 - Absolute mode (anchored VIO): the camera pose T_oc and the anchor T_wo give the base pose
   Z = T_wo T_oc T_b_c⁻¹, used by a ``PriorFactorPose3`` with error e = Log(Z⁻¹ X) (6,).
+- Anchor mode (drifting VIO with white pose noise): the anchor T_wo is a variable O that
+  drifts slowly; the camera pose gives Z = T_oc T_b_c⁻¹ = O⁻¹ X, used by a
+  ``BetweenFactorPose3(O, X)`` with error e = Log(Z⁻¹ O⁻¹ X) (6,) in the base frame.
 
 In both, a camera-frame error e_c maps to the base frame as e_b = Ad(T_b_c) e_c, so the
 covariance becomes Σ_b = Ad Σ_c Adᵀ (:func:`camera_to_base_covariance`).
@@ -86,3 +89,22 @@ def camera_absolute_factor(
     Z = np.asarray(T_w_o, dtype=float) @ np.asarray(T_oc, dtype=float) @ np.linalg.inv(Tbc)
     noise = with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
     return gtsam.PriorFactorPose3(key, _pose(Z), noise)
+
+
+def camera_anchor_factor(
+    anchor_key: int,
+    pose_key: int,
+    T_oc: ArrayLike,
+    T_b_c: ArrayLike,
+    cov_c: ArrayLike,
+    kernel: Kernel = "none",
+    k: float = 1.345,
+) -> gtsam.BetweenFactorPose3:
+    """Camera-pose factor between a drifting anchor O (Pose3, the odometry frame ``o`` in the
+    world) and X (Pose3, base in world): the camera pose T_oc (4, 4) measures O⁻¹ X =
+    T_oc T_b_c⁻¹. ``cov_c`` (6, 6) is the camera pose covariance in its own frame, order
+    [rot, trans]; with O fixed this is :func:`camera_absolute_factor` with T_w_o = O."""
+    Tbc = np.asarray(T_b_c, dtype=float)
+    Z = np.asarray(T_oc, dtype=float) @ np.linalg.inv(Tbc)
+    noise = with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
+    return gtsam.BetweenFactorPose3(anchor_key, pose_key, _pose(Z), noise)

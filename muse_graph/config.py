@@ -454,6 +454,13 @@ class BackendLegConfig(StrictModel):
         description="move each leg sample to the keyframe time with the IMU and the front end's "
         "attitude before averaging (needs the front end's result)",
     )
+    r1: Literal["scatter", "frontend"] = Field(
+        "scatter",
+        description="per-sample leg covariance: scatter rescales the front end's R1 by the 3x3 "
+        "factor found in the spread of the transported samples within the keyframe cells (fixes "
+        "its level and axes, e.g. the front end's per-leg floor, keeps its shape and slip "
+        "inflation; needs transport); frontend uses R1 as given",
+    )
     min_sigma: float = Field(
         5e-4,
         ge=0,
@@ -470,14 +477,23 @@ class BackendLegConfig(StrictModel):
         description="robust kernel; cauchy discounts slips the front end missed (60-s "
         "rocks_slippery_trot batch ATE 0.05 m vs 0.16 m with huber)",
     )
-    kernel_param: float = Field(1.0, gt=0, description="robust kernel width, sigmas")
+    kernel_param: float = Field(
+        3.0,
+        gt=0,
+        description="robust kernel width, sigmas of the whole 3-D error (its squared norm "
+        "averages 3 for an inlier; width 1 gave inliers a weight of ~0.25, so marginals 4x too "
+        "wide)",
+    )
 
 
 class BackendCameraConfig(StrictModel):
     """Camera pose factors through T_b_c."""
 
-    mode: Literal["between", "absolute", "off"] = Field(
-        "between", description="between keyframes (drifting VIO), absolute (anchored), or off"
+    mode: Literal["between", "anchor", "absolute", "off"] = Field(
+        "between",
+        description="between keyframes (drifting VIO), anchor (each pose against an odometry "
+        "frame that drifts as a random walk: white pose noise plus drift), absolute (anchored), "
+        "or off",
     )
     rot_sigma: float = Field(
         0.005, gt=0, description="rotation sigma of one factor (between: per keyframe step), rad"
@@ -486,7 +502,24 @@ class BackendCameraConfig(StrictModel):
         0.005, gt=0, description="position sigma of one factor (between: per keyframe step), m"
     )
     use_pose_var: bool = Field(
-        True, description="absolute mode: use the camera's own pose variances when present"
+        True,
+        description="absolute and anchor modes: use the camera's own pose variances when "
+        "present (else rot_sigma and pos_sigma are the white noise of one pose)",
+    )
+    anchor_period_s: float = Field(
+        1.0, gt=0, description="anchor mode: one anchor variable per this many seconds, s"
+    )
+    drift_rot_sigma: float = Field(
+        2e-3,
+        gt=0,
+        description="anchor mode: random walk of the odometry frame's attitude, rad/√s (a VIO "
+        "yaw drift of 1°/min reaches 2e-3·√60 s = 0.9° in a minute)",
+    )
+    drift_pos_sigma: float = Field(
+        0.02,
+        gt=0,
+        description="anchor mode: random walk of the odometry frame's position, m/√s (1% of "
+        "the distance at 0.3 m/s is 0.18 m per minute, 0.02·√60 s = 0.15 m)",
     )
     max_gap_s: float = Field(
         0.2, gt=0, description="no camera factor where camera samples are further apart, s"

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal, Protocol
 
 import numpy as np
@@ -39,12 +39,14 @@ class LegOdometry(Protocol):
 class LegMeasurements:
     """Leg velocity per keyframe. v_b: (K, 3) m/s base frame (NaN: no stance sample in the
     window); cov_b: (K, 3, 3) (m/s)² of the average; slipping: (K,) any slip in the window;
-    n: (K,) samples averaged."""
+    n: (K,) samples averaged; r1_factor: (3, 3) the calibration F applied to each sample's R1 =
+    L Lᵀ as L F Lᵀ (identity: R1 as the front end gave it, see :func:`scatter_factor`)."""
 
     v_b: F64
     cov_b: F64
     slipping: BoolA
     n: NDArray[np.intp]
+    r1_factor: F64 = field(default_factory=lambda: np.eye(3))
 
 
 @dataclass(frozen=True, eq=False)
@@ -99,6 +101,7 @@ def leg_velocity_at(
     window_s: float | None,
     slip_mode: Literal["inflated", "drop"] = "inflated",
     transport: VelocityTransport | None = None,
+    calibrate: bool = False,
 ) -> LegMeasurements:
     """Average the front end's fused leg velocity over each keyframe's window [t_k − w/2,
     t_k + w/2) (``window_s`` = w), or over the keyframe's cell when ``window_s`` is None.
@@ -110,7 +113,8 @@ def leg_velocity_at(
     Without it the samples are averaged as they are (fine for windows of a few samples).
     The samples' noise is white (measured: lag-1 correlation < 0.02 on the simulated trots), so
     the average's covariance is mean(R1, rotated to t_k)/n. With ``slip_mode="drop"`` samples
-    where a stance leg slips are left out.
+    where a stance leg slips are left out. With ``calibrate`` (needs ``transport``) each R1 is
+    first rescaled by the factor :func:`scatter_factor` finds in the samples' own spread.
     """
     t = np.asarray(leg.t_ns, dtype=np.int64)
     lo_t, hi_t = _windows(t_kf_ns, window_s)
@@ -122,36 +126,87 @@ def leg_velocity_at(
     ok_all = np.isfinite(v_all).all(axis=1) & np.isfinite(c_all).all(axis=(1, 2))
     if slip_mode == "drop":
         ok_all &= ~slip_any
-    if transport is not None:
-        j_all = _nearest_index(transport.t_ns, t)
-        j_kf = _nearest_index(transport.t_ns, np.asarray(t_kf_ns, dtype=np.int64))
-        # World velocity at the first sample implied by each sample, v_w,i − A_w(t_i).
-        w_all = np.einsum("nij,nj->ni", transport.R_wb[j_all], np.where(ok_all[:, None], v_all, 0))
-        w_all -= transport.A_w[j_all]
     K = t_kf_ns.size
     v = np.full((K, 3), np.nan)
     cov = np.full((K, 3, 3), np.nan)
     slipping = np.zeros(K, dtype=bool)
     n = np.zeros(K, dtype=np.intp)
+    if transport is None:
+        for k in range(K):
+            sl = slice(int(lo[k]), int(hi[k]))
+            ok = ok_all[sl]
+            slipping[k] = bool(slip_any[sl].any())
+            n[k] = m = int(ok.sum())
+            if m:
+                v[k] = v_all[sl][ok].mean(axis=0)
+                cov[k] = c_all[sl][ok].mean(axis=0) / m
+        return LegMeasurements(v, cov, slipping, n)
+
+    j_all = _nearest_index(transport.t_ns, t)
+    j_kf = _nearest_index(transport.t_ns, np.asarray(t_kf_ns, dtype=np.int64))
+    # World velocity at the first sample implied by each sample, v_w,i − A_w(t_i).
+    w_all = np.einsum("nij,nj->ni", transport.R_wb[j_all], np.where(ok_all[:, None], v_all, 0))
+    w_all -= transport.A_w[j_all]
+    # R1 = L Lᵀ per usable sample (identity elsewhere, never read).
+    L_all = np.tile(np.eye(3), (t.size, 1, 1))
+    L_all[ok_all] = np.linalg.cholesky(c_all[ok_all])
+    cells: list[tuple[NDArray[np.intp], F64, F64]] = []  # (samples, v in frame k, R_ki)
     for k in range(K):
         sl = slice(int(lo[k]), int(hi[k]))
-        ok = ok_all[sl]
-        if transport is not None:
-            ok = ok & (transport.segment[j_all[sl]] == transport.segment[j_kf[k]])
         slipping[k] = bool(slip_any[sl].any())
-        m = int(ok.sum())
-        n[k] = m
+        idx = np.arange(sl.start, sl.stop)
+        idx = idx[ok_all[sl] & (transport.segment[j_all[sl]] == transport.segment[j_kf[k]])]
+        Rk_t = transport.R_wb[j_kf[k]].T
+        R_ki = Rk_t @ transport.R_wb[j_all[idx]]  # (m, 3, 3) sample frame -> frame at t_k
+        v_k = (w_all[idx] + transport.A_w[j_kf[k]]) @ Rk_t.T
+        cells.append((idx, v_k, R_ki))
+    F = np.eye(3)
+    if calibrate:
+        F = scatter_factor(cells, L_all, slip_any)
+    for k, (idx, v_k, R_ki) in enumerate(cells):
+        n[k] = m = idx.size
         if not m:
             continue
-        if transport is None:
-            v[k] = v_all[sl][ok].mean(axis=0)
-            cov[k] = c_all[sl][ok].mean(axis=0) / m
+        v[k] = v_k.mean(axis=0)
+        A = R_ki @ L_all[idx]
+        cov[k] = np.einsum("nij,jl,nkl->ik", A, F, A) / (m * m)
+    return LegMeasurements(v, cov, slipping, n, F)
+
+
+MIN_CELL_SAMPLES = 5  # fewer samples give too noisy a spread to calibrate with
+
+
+def scatter_factor(cells: list[tuple[NDArray[np.intp], F64, F64]], L_all: F64, slip: BoolA) -> F64:
+    """Calibration F (3, 3) of the front end's per-sample R1 = L Lᵀ from the samples' spread.
+
+    cells: per keyframe (sample indices (m,), the samples moved to t_k in frame k (m, 3) m/s,
+    rotations sample frame -> frame k (m, 3, 3)); L_all: (N, 3, 3) Cholesky factors of R1;
+    slip: (N,) samples where a stance leg slips. The transported samples of one cell share one
+    true velocity, so their deviations from the cell mean are the white noise R1 describes.
+    Whitened by L_i⁻¹ (in each sample's frame) they have covariance F (I when R1 is right):
+    F = Σ w wᵀ · m/(m − 1) / Σ m over the cells without slips with at least MIN_CELL_SAMPLES
+    samples, leaving out cells whose spread exceeds 4x the median (slips the flags missed).
+    It corrects the R1's level and axes (the front end adds a per-leg model-error floor that
+    the simulated legs do not have) and keeps its per-sample shape and slip inflation. Returns
+    the identity when no cell qualifies.
+    """
+    per_cell: list[F64] = []
+    counts: list[int] = []
+    for idx, v_k, R_ki in cells:
+        m = idx.size
+        if m < MIN_CELL_SAMPLES or slip[idx].any():
             continue
-        Rk_t = transport.R_wb[j_kf[k]].T
-        v[k] = Rk_t @ (w_all[sl][ok].mean(axis=0) + transport.A_w[j_kf[k]])
-        R_ki = Rk_t @ transport.R_wb[j_all[sl][ok]]  # (m, 3, 3) sample frame -> frame at t_k
-        cov[k] = np.einsum("nij,njl,nkl->ik", R_ki, c_all[sl][ok], R_ki) / (m * m)
-    return LegMeasurements(v, cov, slipping, n)
+        r = np.einsum("nji,nj->ni", R_ki, v_k - v_k.mean(axis=0))  # back to each sample frame
+        w = np.linalg.solve(L_all[idx], r[..., None])[..., 0]
+        per_cell.append(w.T @ w / (m - 1))
+        counts.append(m)
+    if not per_cell:
+        return np.eye(3)
+    S = np.asarray(per_cell)
+    tr = np.trace(S, axis1=1, axis2=2)
+    keep = tr <= 4.0 * np.median(tr)
+    wts = np.asarray(counts, dtype=float)[keep]
+    return np.asarray(np.einsum("c,cij->ij", wts, S[keep]) / wts.sum())
 
 
 def _nearest_index(t: I64, t_query: I64) -> NDArray[np.intp]:

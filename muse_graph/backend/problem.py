@@ -1,10 +1,12 @@
 """The factor graph as a sequence of per-keyframe increments (new factors and new values).
 
 Keys: X(k) Pose3 base in world, V(k) world velocity (3,) m/s, B(k) imuBias.ConstantBias
-([acc m/s², gyro rad/s], base frame). Step k holds everything that becomes known at keyframe k:
-the IMU factor from k−1 (or weak bridge factors across an IMU gap), the leg-velocity factor at k,
-the camera factor ending at k, and for k = 0 the three priors. iSAM2 and the fixed-lag smoother
-feed the steps one by one; batch LM sums them.
+([acc m/s², gyro rad/s], base frame); in camera anchor mode O(j) Pose3, the camera's odometry
+frame in the world during anchor segment j (added at the first keyframe of the segment).
+Step k holds everything that becomes known at keyframe k: the IMU factor from k−1 (or weak
+bridge factors across an IMU gap), the leg-velocity factor at k, the camera factor ending at k
+(and a new anchor with its random-walk link), and for k = 0 the three priors. iSAM2 and the
+fixed-lag smoother feed the steps one by one; batch LM sums them.
 """
 
 from __future__ import annotations
@@ -14,10 +16,15 @@ from typing import Any
 
 import gtsam
 import numpy as np
-from gtsam.symbol_shorthand import B, V, X
+from gtsam.symbol_shorthand import B, O, V, X
 from numpy.typing import NDArray
 
-from factors import camera_absolute_factor, camera_between_factor, leg_velocity_factor
+from factors import (
+    camera_absolute_factor,
+    camera_anchor_factor,
+    camera_between_factor,
+    leg_velocity_factor,
+)
 from factors.noise import leg_velocity_noise
 from muse_graph.backend.errors import SmootherError
 from muse_graph.backend.imu import (
@@ -29,6 +36,7 @@ from muse_graph.backend.imu import (
 )
 from muse_graph.backend.keyframes import imu_gaps, select_keyframes
 from muse_graph.backend.measurements import (
+    CameraMeasurements,
     LegOdometry,
     camera_at,
     leg_velocity_at,
@@ -46,8 +54,9 @@ UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 s
 
 @dataclass(eq=False)
 class Step:
-    """What keyframe k adds: ``factors`` and the initial ``values`` of X(k), V(k), B(k).
-    ``pim`` preintegrates keyframe k−1 -> k (None at k = 0 and across an IMU gap)."""
+    """What keyframe k adds: ``factors`` and the initial ``values`` of X(k), V(k), B(k) (and of
+    a new camera anchor). ``pim`` preintegrates keyframe k−1 -> k (None at k = 0 and across an
+    IMU gap); ``anchor``: the key of the camera anchor keyframe k's camera factor uses, or None."""
 
     k: int
     t_ns: int
@@ -55,6 +64,7 @@ class Step:
     values: gtsam.Values
     pim: gtsam.PreintegratedCombinedMeasurements | None = None
     n_custom: int = 0
+    anchor: int | None = None
 
 
 @dataclass(eq=False)
@@ -63,6 +73,8 @@ class Problem:
 
     kf_idx: (K,) IMU sample index of each keyframe; kf_t_ns: (K,) their times, ns.
     t0_ns: time origin of the float-second timestamps given to the fixed-lag smoother.
+    noise: the IMU noise densities used. leg_r1_factor: (3, 3) calibration applied to the front
+    end's leg R1 (identity: none; None: no leg factors).
     """
 
     imu: BaseImu
@@ -72,6 +84,7 @@ class Problem:
     steps: list[Step]
     warnings: list[str] = field(default_factory=list)
     noise: dict[str, float] = field(default_factory=dict)
+    leg_r1_factor: F64 | None = None
 
     @property
     def t0_ns(self) -> int:
@@ -104,6 +117,8 @@ class Problem:
         """'x4 (keyframe 4 at t=0.400 s)' for a GTSAM key."""
         sym = gtsam.Symbol(key)
         k = int(sym.index())
+        if chr(sym.chr()) == "o":
+            return f"{sym.string()} (camera anchor {k})"
         if 0 <= k < self.kf_t_ns.size:
             return f"{sym.string()} (keyframe {k} at t={self.time_s(k):.3f} s)"
         return sym.string()
@@ -228,12 +243,14 @@ def build_problem(
         if window is None and transport is None:
             # Untransported samples keep the gait's velocity changes: average only a few.
             window = UNTRANSPORTED_WINDOW_S
-        legs = leg_velocity_at(front, kf_t, window, cfg.leg.slip, transport)
+        calibrate = cfg.leg.r1 == "scatter" and transport is not None
+        legs = leg_velocity_at(front, kf_t, window, cfg.leg.slip, transport, calibrate)
     cams = None
     if cfg.camera.mode != "off" and rec.camera is not None and len(rec.camera):
         cams = camera_at(rec.camera, kf_t, cfg.camera.max_gap_s)
     cam_cov = np.diag([cfg.camera.rot_sigma**2] * 3 + [cfg.camera.pos_sigma**2] * 3)
     T_w_o: F64 | None = None
+    anchors = _Anchors(kf_t)
 
     steps: list[Step] = []
     navs: list[gtsam.NavState] = []
@@ -306,13 +323,13 @@ def build_problem(
             elif cfg.camera.mode == "absolute":
                 if T_w_o is None:
                     T_w_o = nav.pose().matrix() @ T_b_c @ np.linalg.inv(cams.T_oc[k])
-                cov = cam_cov
-                if cfg.camera.use_pose_var and cams.pose_var is not None:
-                    pv = cams.pose_var[k]
-                    if np.isfinite(pv).all() and (pv > 0).all():
-                        cov = np.diag(np.concatenate([pv[3:], pv[:3]]))
+                cov = _pose_cov(cams, k, cam_cov, cfg.camera.use_pose_var)
                 g.push_back(camera_absolute_factor(X(k), T_w_o, cams.T_oc[k], T_b_c, cov, kern, kp))
-        steps.append(Step(k, int(kf_t[k]), g, _values(k, nav, bias), pim, n_custom))
+        values = _values(k, nav, bias)
+        anchor = None
+        if cams is not None and cams.valid[k] and cfg.camera.mode == "anchor":
+            anchor = anchors.add(g, values, k, nav.pose(), cams, cfg, T_b_c, cam_cov)
+        steps.append(Step(k, int(kf_t[k]), g, values, pim, n_custom, anchor))
 
     if legs is not None:
         n_no = int((~np.isfinite(legs.v_b).all(axis=1)).sum())
@@ -320,7 +337,60 @@ def build_problem(
             warnings.append(f"{n_no} of {K} keyframes have no stance leg (no leg factor)")
     if cams is not None and not cams.valid.all():
         warnings.append(f"{int((~cams.valid).sum())} of {K} keyframes have no camera pose")
-    return Problem(imu, params, kf, kf_t, steps, warnings, noise)
+    r1_factor = None if legs is None else legs.r1_factor
+    return Problem(imu, params, kf, kf_t, steps, warnings, noise, r1_factor)
+
+
+def _pose_cov(cams: CameraMeasurements, k: int, default: F64, use_pose_var: bool) -> F64:
+    """Camera pose covariance (6, 6) [rot, trans] at keyframe k: the camera's own variances when
+    wanted and valid, else ``default``."""
+    if use_pose_var and cams.pose_var is not None:
+        pv = cams.pose_var[k]
+        if np.isfinite(pv).all() and (pv > 0).all():
+            return np.diag(np.concatenate([pv[3:], pv[:3]]))
+    return default
+
+
+class _Anchors:
+    """Anchor variables O(j) (Pose3, the camera's odometry frame in the world) of anchor mode:
+    one per ``anchor_period_s`` segment that has a camera pose, linked to the previous one by a
+    random walk of ``drift_rot_sigma``, ``drift_pos_sigma`` · √Δt (Δt between segment starts)."""
+
+    def __init__(self, kf_t: I64) -> None:
+        self.kf_t = kf_t
+        self.last: int | None = None  # segment index of the latest anchor
+
+    def add(
+        self,
+        g: gtsam.NonlinearFactorGraph,
+        values: gtsam.Values,
+        k: int,
+        pose: gtsam.Pose3,
+        cams: CameraMeasurements,
+        cfg: BackendConfig,
+        T_b_c: F64,
+        cam_cov: F64,
+    ) -> int:
+        """Add keyframe k's camera factor (and a new anchor when k starts a segment) to ``g``
+        and ``values``; returns the anchor's key."""
+        c = cfg.camera
+        seg = int((self.kf_t[k] - self.kf_t[0]) // round(c.anchor_period_s * 1e9))
+        if seg != self.last:
+            values.insert(O(seg), gtsam.Pose3(pose.matrix() @ T_b_c @ np.linalg.inv(cams.T_oc[k])))
+            if self.last is not None:
+                dt = (seg - self.last) * c.anchor_period_s
+                sig = np.sqrt(dt) * np.array([c.drift_rot_sigma] * 3 + [c.drift_pos_sigma] * 3)
+                g.push_back(
+                    gtsam.BetweenFactorPose3(
+                        O(self.last), O(seg), gtsam.Pose3(), gtsam.noiseModel.Diagonal.Sigmas(sig)
+                    )
+                )
+            self.last = seg
+        cov = _pose_cov(cams, k, cam_cov, c.use_pose_var)
+        g.push_back(
+            camera_anchor_factor(O(seg), X(k), cams.T_oc[k], T_b_c, cov, c.kernel, c.kernel_param)
+        )
+        return int(O(seg))
 
 
 def _bridge(

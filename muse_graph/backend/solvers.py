@@ -166,6 +166,10 @@ def _init_values(
     v.insert(X(k), pred.pose())
     v.insert(V(k), pred.velocity())
     v.insert(B(k), bias)
+    new_keys = step.values.keys()
+    for key in new_keys:
+        if not v.exists(key):  # a new camera anchor keeps its initial value
+            v.insert(key, step.values.atPose3(key))
     return v
 
 
@@ -336,6 +340,10 @@ def _imu_chain(problem: Problem) -> gtsam.Values:
         out.insert(X(step.k), nav.pose())
         out.insert(V(step.k), nav.velocity())
         out.insert(B(step.k), bias)
+        new_keys = step.values.keys()
+        for key in new_keys:
+            if not out.exists(key):  # a camera anchor keeps its initial value
+                out.insert(key, step.values.atPose3(key))
     return out
 
 
@@ -375,6 +383,8 @@ def solve_fixed_lag(
             n_left += 1
         vals = _init_values(problem, cfg, k, est)
         stamps = {X(k): t_now, V(k): t_now, B(k): t_now}
+        if step.anchor is not None:
+            stamps[step.anchor] = t_now  # an anchor stays while its keyframes are in the window
         _guarded_update(
             problem, cfg, _fl_update(smoother, stamps), step.factors, vals,
             smoother.calculateEstimate, warnings, f"fixed-lag update at t={t_now:.3f} s",

@@ -120,3 +120,39 @@ def test_transported_leg_average_is_exact_over_whole_cells() -> None:
     plain = leg_velocity_at(leg, T_IMU[kf], None)
     assert np.abs(plain.v_b - want).max() > 1e-3, "untransported averages should be biased"
     np.testing.assert_allclose(got.cov_b[3], np.eye(3) * 0.01 / 25, atol=1e-15, err_msg="cov/n")
+
+
+def test_scatter_calibration_finds_the_samples_true_noise() -> None:
+    """Leg samples with white noise σ = (10, 10, 5) mm/s along a rotating, accelerating motion,
+    while the front end's R1 claims 30 mm/s on every axis: the calibration from the spread
+    within the cells recovers F = diag(σ²)/0.03² (2% per axis from 2000 samples × 3 axes, 5σ
+    tolerance 16%), and the keyframe covariance becomes the true σ²/n."""
+    from backend_samples import DEFAULT_MOTION, G_W
+
+    from muse_graph.backend.measurements import velocity_transport
+
+    rng = np.random.default_rng(3)
+    t_ns = np.arange(0, 8_000_000_000, 4_000_000, dtype=np.int64)  # 8 s at 250 Hz
+    t = t_ns * 1e-9
+    R, _, v = DEFAULT_MOTION.state(t)
+    f_b = np.einsum("nji,j->ni", R, DEFAULT_MOTION.acc_w - G_W)
+    sigma = np.array([0.01, 0.01, 0.005])
+    leg = _Leg.__new__(_Leg)
+    leg.t_ns = t_ns
+    leg.leg_velocity_b = np.einsum("nji,nj->ni", R, v) + rng.normal(size=(t.size, 3)) * sigma
+    leg.leg_velocity_cov_b = np.tile(np.eye(3) * 0.03**2, (t.size, 1, 1))
+    leg.contact = np.ones((t.size, 2), dtype=bool)
+    leg.slip = np.zeros((t.size, 2), dtype=bool)
+    tr = velocity_transport(t_ns, f_b, R, gravity=9.81, gap_s=0.05)
+    kf = np.arange(0, t.size, 25)
+    got = leg_velocity_at(leg, t_ns[kf], None, transport=tr, calibrate=True)
+    want = np.diag(sigma**2) / 0.03**2
+    rel = np.abs(np.diag(got.r1_factor) / np.diag(want) - 1.0)
+    assert rel.max() < 0.16, f"calibration {np.diag(got.r1_factor)} vs {np.diag(want)}"
+    assert np.abs(got.r1_factor - np.diag(np.diag(got.r1_factor))).max() < 0.02, "cross terms"
+    # Keyframe 4's frame is rotated against the samples' frames only by the motion in 0.1 s.
+    np.testing.assert_allclose(
+        np.diag(got.cov_b[4]), sigma**2 / 25, rtol=0.2, err_msg="calibrated cov of the mean"
+    )
+    plain = leg_velocity_at(leg, t_ns[kf], None, transport=tr)
+    np.testing.assert_allclose(plain.r1_factor, np.eye(3), err_msg="no calibration unless asked")

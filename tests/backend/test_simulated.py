@@ -79,40 +79,41 @@ def test_noisy_isam2_beats_filter_and_batch_tracks_isam2(rocks_no_camera) -> Non
     )
 
 
-@pytest.fixture(scope="module")
-def documented_noise_run(sim):
-    """Flat trot (no slips), camera off, with every noise value set from the simulator's
-    documented model (data/README.md) instead of the defaults meant for real robots:
+def reference_noise(rec) -> np.ndarray:
+    """(6, 6) covariance [position m², rotation rad²] of the recording's ground-truth noise
+    (white, per axis, documented in meta.yaml's simulation.groundtruth_noise)."""
+    g = rec.meta.extra["simulation"]["groundtruth_noise"]
+    return np.diag([g["position"] ** 2] * 3 + [g["rotation"] ** 2] * 3)
 
-    - the truth is exact (ground-truth noise off), so NEES measures the smoother alone (with
-      the default 0.1° reference noise the roll/pitch errors are mostly the reference's);
-    - front-end R1: encoder velocity noise 0.05 rad/s (the default) and gyro white noise
-      2.4e-4 rad/s/√Hz · √250 Hz, with no model-error floor: simulated feet are point contacts
-      that never roll, and every unlabelled stance sample is exactly still;
-    - bias prior: the initial biases have norm 0.05 m/s² and 0.005 rad/s in a random direction,
-      i.e. a per-axis standard deviation of norm/√3;
-    - no robust kernel: nothing to reject without slips, and a kernel's weights would inflate
-      the marginals of the inliers.
-    """
-    rec = sim("flat_trot", duration=20.0, gt_position_noise=0.0, gt_rotation_noise=0.0).replace(
-        camera=None
-    )
+
+def batch_nees_default(rec, camera: bool) -> float:
+    """Mean pose NEES of the batch keyframes with the default noise configs, against the noisy
+    truth. Two things put the estimate and the reference in one world without biasing it:
+    the first-pose prior is the truth's first pose with the truth's own noise as its sigma
+    (that is how uncertain that mean is), and each keyframe's error e = x_ref − x_est, with
+    independent reference noise, has covariance Σ_est + Σ_ref, so Σ_ref is added (without it
+    the smoother's 0.3 mrad roll/pitch against the truth's 1.7 mrad noise reads as NEES ~40)."""
     cfg = Config()
-    cfg.frontend.camera = False
-    cfg.frontend.leg_odometry.velocity_std_floor = 0.0
-    cfg.frontend.leg_odometry.gyro_std = 2.4e-4 * np.sqrt(250.0)
-    cfg.backend.camera.mode = "off"
+    if not camera:
+        rec = rec.replace(camera=None)
+        cfg.frontend.camera = False
+        cfg.backend.camera.mode = "off"
+    S = reference_noise(rec)
     cfg.backend.prior.source = "groundtruth"
-    cfg.backend.prior.acc_bias_sigma = 0.05 / np.sqrt(3.0)
-    cfg.backend.prior.gyro_bias_sigma = 0.005 / np.sqrt(3.0)
-    cfg.backend.leg.kernel = "none"
-    return rec, run_all(rec, _robot(rec), cfg, outputs=["batch"])
-
-
-def test_batch_keyframe_nees_is_consistent(documented_noise_run) -> None:
-    """Mean pose NEES (6 dof) of the batch keyframes against the truth within [0.5, 2] x 6."""
-    rec, cmp = documented_noise_run
-    gt = Trajectory.from_groundtruth(rec)
+    cfg.backend.prior.pos_sigma = float(np.sqrt(S[0, 0]))
+    cfg.backend.prior.rot_sigma = float(np.sqrt(S[3, 3]))
+    cmp = run_all(rec, _robot(rec), cfg, outputs=["batch"])
     kf = cmp.smoothers["batch"].to_trajectory(keyframes_only=True)
-    m = nees(gt, kf, kind="pose").mean
-    assert 3.0 <= m <= 12.0, f"batch pose NEES mean {m:.2f} outside [3, 12]"
+    assert kf.covariances is not None, "batch keyframes must carry covariances"
+    kf = Trajectory(kf.t_ns, kf.positions, kf.quats, covariances=kf.covariances + S, name="batch")
+    return nees(Trajectory.from_groundtruth(rec), kf, kind="pose").mean
+
+
+@pytest.mark.parametrize(
+    ("scenario", "camera"), [("stairs_crawl", True), ("rocks_slippery_trot", False)]
+)
+def test_batch_keyframe_nees_with_default_noise(sim, scenario: str, camera: bool) -> None:
+    """Issue 6: mean batch pose NEES (6 dof) within [0.5, 2] x 6 with the default configs.
+    20-s runs, seed 0 (measured 6.5 and 6.7; the 60-s matrix is in bench_backend)."""
+    m = batch_nees_default(sim(scenario, duration=20.0), camera)
+    assert 3.0 <= m <= 12.0, f"{scenario} camera={camera}: batch pose NEES mean {m:.2f}"

@@ -27,7 +27,7 @@ def biased():
     return rec, leg
 
 
-@pytest.mark.parametrize("mode", ["between", "absolute"])
+@pytest.mark.parametrize("mode", ["between", "anchor", "absolute"])
 def test_legs_and_camera_recover_truth_and_bias(biased, mode: str) -> None:
     """Exact data: the truth (with the true biases) zeroes every factor. With a weak bias prior
     the only other pull, every smoother must land on the truth and the true biases."""

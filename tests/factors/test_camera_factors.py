@@ -7,14 +7,19 @@ import gtsam
 import numpy as np
 import pytest
 from factor_samples import random_pose, random_spd, random_transform
-from gtsam.symbol_shorthand import X
+from gtsam.symbol_shorthand import O, X
 from gtsam.utils.numerical_derivative import (
     numericalDerivative11,
     numericalDerivative21,
     numericalDerivative22,
 )
 
-from factors import adjoint, camera_absolute_factor, camera_between_factor
+from factors import (
+    adjoint,
+    camera_absolute_factor,
+    camera_anchor_factor,
+    camera_between_factor,
+)
 
 inv = np.linalg.inv
 
@@ -93,6 +98,34 @@ def test_absolute_factor_zero_error_and_jacobian(seed: int) -> None:
         A, numericalDerivative11(h, X2, 1e-5), atol=1e-6, err_msg="absolute Jacobian wrong"
     )
     np.testing.assert_allclose(-bvec, h(X2), atol=1e-9, err_msg="absolute error wrong")
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_anchor_factor_is_the_absolute_factor_with_the_anchor_as_variable(seed: int) -> None:
+    """At the true anchor T_w_o the anchor factor's error equals the absolute factor's at any
+    pose; a wrong anchor shifts every pose's error as Log(Z⁻¹ O⁻¹ X) with O the anchor."""
+    rng = np.random.default_rng(70 + seed)
+    Xk = random_pose(rng)
+    T_b_c = random_transform(rng)
+    T_o_w, (T_oc,) = _camera_poses(rng, [Xk], T_b_c)
+    cov = random_spd(rng, 6, 1e-4)
+    anchor = camera_anchor_factor(O(1), X(3), T_oc, T_b_c, cov)
+    absolute = camera_absolute_factor(X(3), inv(T_o_w), T_oc, T_b_c, cov)
+    vals = gtsam.Values()
+    vals.insert(O(1), gtsam.Pose3(inv(T_o_w)))
+    vals.insert(X(3), Xk)
+    assert anchor.error(vals) < 1e-18, "the true anchor and pose must fit exactly"
+    X2 = Xk.retract(rng.normal(scale=0.3, size=6))
+    vals.update(X(3), X2)
+    np.testing.assert_allclose(
+        anchor.error(vals), absolute.error(vals), rtol=1e-9, err_msg="anchor != absolute"
+    )
+    O2 = gtsam.Pose3(inv(T_o_w)).retract(rng.normal(scale=0.2, size=6))
+    vals.update(O(1), O2)
+    Z = gtsam.Pose3(T_oc @ inv(T_b_c))
+    want = gtsam.Pose3.Logmap(Z.between(O2.between(X2)))
+    got = anchor.unwhitenedError(vals)
+    np.testing.assert_allclose(got, want, atol=1e-9, err_msg="anchor error is not Log(Z⁻¹O⁻¹X)")
 
 
 @pytest.mark.parametrize("seed", range(8))
