@@ -15,6 +15,8 @@ import pstats
 import resource
 import time
 
+import numpy as np
+
 from muse_graph.backend import SmootherError, build_problem, run_smoother
 from muse_graph.backend.solvers import solve_batch, solve_fixed_lag, solve_isam2
 from muse_graph.config import Config
@@ -41,7 +43,13 @@ def accuracy_and_speed(scenario: str = "rocks_slippery_trot", duration: float = 
     rec = simulate(scenario, duration=duration)
     robot = load_robot(rec.meta.robot, rec.meta.legs or None)
     cfg = Config()
-    cfg.backend.prior.source = "groundtruth"  # the truth's world frame, for NEES
+    # NEES in the truth's world: the first-pose prior is the truth's first pose, with the truth's
+    # own noise as its sigma; each keyframe's covariance gets the reference noise added below.
+    g_noise = rec.meta.extra["simulation"]["groundtruth_noise"]
+    S_ref = np.diag([g_noise["position"] ** 2] * 3 + [g_noise["rotation"] ** 2] * 3)
+    cfg.backend.prior.source = "groundtruth"
+    cfg.backend.prior.pos_sigma = max(float(g_noise["position"]), 1e-6)
+    cfg.backend.prior.rot_sigma = max(float(g_noise["rotation"]), 1e-6)
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     gt = Trajectory.from_groundtruth(rec)
     bc = cfg.backend
@@ -53,8 +61,8 @@ def accuracy_and_speed(scenario: str = "rocks_slippery_trot", duration: float = 
     print(f"filter ATE {ate(gt, fr.to_trajectory()).stats['rmse']:.4f} m")
     print(
         "solver = graph build + solve (SmootherResult.runtime_s); +output adds the IMU-rate "
-        "trajectory predicted from the keyframes; NEES6: batch keyframes vs the recording's "
-        "truth (which has 1 mm / 0.1 deg noise)"
+        "trajectory predicted from the keyframes; NEES6: keyframes vs the recording's truth, "
+        "whose 1 mm / 0.1 deg noise is added to each covariance"
     )
     print(
         f"{'output':<14}{'ATE m':>8}{'solver wall':>13}{'solver CPU':>12}{'RT x wall':>11}"
@@ -75,7 +83,10 @@ def accuracy_and_speed(scenario: str = "rocks_slippery_trot", duration: float = 
         n_out = 2 if r.name.startswith("isam2") else 1
         c_solver = c_total - n_out * c_out + bcpu
         a = ate(gt, r.to_trajectory()).stats["rmse"]
-        ne = nees(gt, r.to_trajectory(keyframes_only=True), kind="pose").mean
+        kf = r.to_trajectory(keyframes_only=True)
+        assert kf.covariances is not None
+        kf = Trajectory(kf.t_ns, kf.positions, kf.quats, covariances=kf.covariances + S_ref)
+        ne = nees(gt, kf, kind="pose").mean
         print(
             f"{r.name:<14}{a:>8.4f}{r.runtime_s:>13.2f}{c_solver:>12.2f}"
             f"{duration / r.runtime_s:>11.1f}{duration / c_solver:>10.1f}"
