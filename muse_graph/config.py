@@ -293,7 +293,21 @@ class AttitudeConfig(StrictModel):
     p0_att: float = Field(1e-6, gt=0, description="XKF initial attitude variance, rad²")
     p0_bias: float = Field(1e-6, gt=0, description="XKF initial gyro-bias variance, rad²/s²")
     r_acc: float = Field(
-        0.04, gt=0, description="XKF variance of the normalized accelerometer direction, per axis"
+        0.004,
+        gt=0,
+        description="XKF variance of the normalized accelerometer direction, per axis (with "
+        "acceleration aiding the gait accelerations are in the reference, not in this noise)",
+    )
+    acceleration_aided: bool = Field(
+        True,
+        description="gravity reference of the NLO and XKF from the fusion KF's acceleration "
+        "(a world specific force, Grip et al. 2015); false: quasi-static (0, 0, g)",
+    )
+    aiding_timeout_s: float = Field(
+        0.1,
+        gt=0,
+        description="acceleration aiding falls back to quasi-static after this long without a "
+        "leg or camera velocity measurement, s",
     )
     r_mag_camera: float = Field(
         1e-4,
@@ -342,13 +356,14 @@ class FusionConfig(StrictModel):
         0.0,
         ge=0,
         description="camera position drift std per metre walked horizontally since the anchor, "
-        "added to R3 on world x and y (VIO drifts ~1% of the distance), m/m",
+        "on world x and y (VIO drifts ~1% of the distance): a correlated error of z3 carried as "
+        "a consider state (Schmidt), so samples sharing it are not averaged, m/m",
     )
     camera_climb_drift: float = Field(
         0.0,
         ge=0,
         description="camera position drift std per metre climbed or descended since the "
-        "anchor, added to R3 on world z, m/m",
+        "anchor, on world z (a consider state like camera_position_drift), m/m",
     )
     p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
     p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")

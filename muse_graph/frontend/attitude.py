@@ -1,8 +1,10 @@
 """Attitude: Grip et al. (2015) nonlinear observer cascaded with an XKF (Johansen & Fossen 2017).
 
 DESIGN §5.4. State: R_wb (base to world) and gyro bias b (base frame, rad/s). Measurements are
-normalized direction pairs: the accelerometer direction f_b/|f_b| against f_n = (0, 0, 1) (a
-level IMU at rest reads +g on z), and a pseudo-magnetometer m_b against its world reference m_n.
+normalized direction pairs: the accelerometer direction f_b/|f_b| against its world reference
+f_n (quasi-static (0, 0, 1): a level IMU at rest reads +g on z; with acceleration aiding the
+world specific force a_w − g_w of the fusion KF, Grip et al. 2015), and a pseudo-magnetometer
+m_b against its world reference m_n. Functions take f_n=None for the quasi-static reference.
 
 The XKF is an error-state Kalman filter on (δθ, δb) with R = R̄ Exp(δθ), b = b̄ + δb: its state
 prediction and measurement Jacobians are evaluated at the NLO estimate (R̄, b̄), never at its own
@@ -59,7 +61,7 @@ def _unit(v):
 
 
 @njit(cache=True)
-def nlo_innovation(R, f_b, m_b, m_n, use_m=True):
+def nlo_innovation(R, f_b, m_b, m_n, use_m=True, f_n=None):
     """J (3, 3) = Σ_i (v_i^n − R v_i^b)(v_i^b)^T over the pairs {v1, v3, v4} (DESIGN §5.4).
 
     f_b, m_b: (3,) measured in the base (any length); m_n: (3,) world reference of m.
@@ -67,8 +69,11 @@ def nlo_innovation(R, f_b, m_b, m_n, use_m=True):
     parallel, or without a real pseudo-magnetometer (use_m False), only the v1 pair is used.
     """
     v1b = _unit(f_b)
-    v1n = np.zeros(3)
-    v1n[2] = 1.0
+    if f_n is None:
+        v1n = np.zeros(3)
+        v1n[2] = 1.0
+    else:
+        v1n = _unit(f_n)
     J = np.zeros((3, 3))
     add_outer3(J, v1n - mv3(R, v1b), v1b)
     c_b = cross(v1b, _unit(m_b))
@@ -84,7 +89,7 @@ def nlo_innovation(R, f_b, m_b, m_n, use_m=True):
 
 
 @njit(cache=True)
-def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
+def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=None):
     """One NLO step; returns (R_new (3, 3) on SO(3), b_new (3,) saturated to ±b_max per axis).
 
     R: (3, 3) R_wb; b: (3,) gyro bias, rad/s; omega: (3,) gyro in base over the step, rad/s;
@@ -99,7 +104,7 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True):
     # Propagate first, then correct with this step's measurements (both taken at the new stamp),
     # so an exact rotation is tracked without a one-step lag.
     R_pred = mm3(R, exp_so3((omega - b) * dt))
-    J = nlo_innovation(R_pred, f_b, m_b, m_n, use_m)
+    J = nlo_innovation(R_pred, f_b, m_b, m_n, use_m, f_n)
     A = mtm3(R_pred, J)
     sigma = np.empty(3)
     sigma[0] = 0.5 * (A[2, 1] - A[1, 2])
@@ -190,6 +195,7 @@ def xkf_step(
     q_att,
     q_bias,
     use_f=True,
+    f_n=None,
 ):
     """One XKF step from the NLO estimate x̄0 = (R_bar0, b_bar0) to x̄1 = (R_bar1, q_bar1, b_bar1).
 
@@ -229,8 +235,11 @@ def xkf_step(
     x = np.empty(6)
     x[:3] = log_so3(mtm3(R_bar1, R_pred))
     x[3:] = b_hat - b_bar1
-    ez = np.zeros(3)
-    ez[2] = 1.0
+    if f_n is None:
+        ez = np.zeros(3)
+        ez[2] = 1.0
+    else:
+        ez = _unit(f_n)
     hf = mtv3(R_bar1, ez)
     if use_f:
         _scalar_updates(x, P, skew(hf), z_f - hf, r_f)

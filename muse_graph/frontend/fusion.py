@@ -7,6 +7,9 @@ input matrix [dt²/2 I; dt I] for a constant u. Process noise is white accelerat
 σ_a: Q = σ_a² [[dt³/3, dt²/2], [dt²/2, dt]] ⊗ I3. Measurements are velocity (legs z1, camera z2)
 and position (camera z3), each a 3-vector in the world with a (3, 3) covariance. Where IMU
 samples are missing the kernel predicts with u = 0 and a larger density (an unknown acceleration).
+The camera position's drift e is a consider (Schmidt) state: not estimated, but its covariance
+and cov([p, v], e) are carried (C, (6, 3)), so that its many samples sharing one drift are not
+averaged as if independent. With zero drift variance C stays 0 and this is the plain KF.
 """
 
 from __future__ import annotations
@@ -18,8 +21,14 @@ from muse_graph.frontend._so3 import inv3
 
 
 @njit(cache=True)
-def kf_predict(x, P, u0, u1, dt, acc_density):
-    """Propagate x (6,) and P (6, 6) over dt with inputs u0, u1 (3,) at its ends; in place."""
+def kf_predict(x, P, u0, u1, dt, acc_density, C):
+    """Propagate x (6,) and P (6, 6) over dt with inputs u0, u1 (3,) at its ends; in place.
+
+    C (6, 3): cross-covariance with the camera drift, propagated as Φ C (the drift is not moved).
+    """
+    for i in range(3):
+        for j in range(3):
+            C[i, j] += dt * C[3 + i, j]
     for i in range(3):
         x[i] += x[3 + i] * dt + dt * dt * (2.0 * u0[i] + u1[i]) / 6.0
         x[3 + i] += 0.5 * dt * (u0[i] + u1[i])
@@ -39,10 +48,12 @@ def kf_predict(x, P, u0, u1, dt, acc_density):
 
 
 @njit(cache=True)
-def kf_update(x, P, z, Rz, offset):
+def kf_update(x, P, z, Rz, offset, C):
     """Update with a 3-vector measurement z of x[offset:offset+3] (0: position, 3: velocity).
 
-    z: (3,) world frame; Rz: (3, 3) its covariance. x (6,), P (6, 6) updated in place.
+    z: (3,) world frame; Rz: (3, 3) its covariance. x (6,), P (6, 6) updated in place, and
+    C (6, 3) = cov(x, e), the cross-covariance with the camera drift e (see
+    ``kf_update_camera_position``), which this update leaves out of the measurement.
     Returns the squared Mahalanobis distance of the innovation (for diagnostics).
     """
     y = z - x[offset : offset + 3]
@@ -64,6 +75,10 @@ def kf_update(x, P, z, Rz, offset):
         x[a] += K[a, 0] * y[0] + K[a, 1] * y[1] + K[a, 2] * y[2]
         for c in range(6):
             P[a, c] -= K[a, 0] * PHt[c, 0] + K[a, 1] * PHt[c, 1] + K[a, 2] * PHt[c, 2]
+    HC = C[offset : offset + 3].copy()
+    for a in range(6):
+        for j in range(3):
+            C[a, j] -= K[a, 0] * HC[0, j] + K[a, 1] * HC[1, j] + K[a, 2] * HC[2, j]
     for i in range(6):
         for j in range(i + 1, 6):
             m = 0.5 * (P[i, j] + P[j, i])
@@ -74,3 +89,44 @@ def kf_update(x, P, z, Rz, offset):
         for j in range(3):
             d2 += y[i] * Si[i, j] * y[j]
     return d2
+
+
+@njit(cache=True)
+def kf_update_camera_position(x, P, C, Pee, z, Rw):
+    """Schmidt (consider) update with a camera position z = p + e + w.
+
+    e (3,) is the camera's drift, a correlated error that the filter does not estimate (its
+    mean stays 0) but whose covariance Pee (3, 3) and cross-covariance C = cov(x, e) (6, 3)
+    it carries, so that the many samples sharing one drift are not averaged as if independent.
+    w: white noise of covariance Rw (3, 3). x (6,), P (6, 6), C (6, 3) updated in place.
+    """
+    y = z - x[0:3]
+    S = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            S[i, j] = P[i, j] + C[i, j] + C[j, i] + Pee[i, j] + Rw[i, j]
+    Si = inv3(S)
+    M = np.empty((6, 3))  # cov(x, z)
+    for a in range(6):
+        for j in range(3):
+            M[a, j] = P[a, j] + C[a, j]
+    K = np.zeros((6, 3))
+    for a in range(6):
+        for j in range(3):
+            for m in range(3):
+                K[a, j] += M[a, m] * Si[m, j]
+    Ez = np.empty((3, 3))  # cov(z, e)
+    for i in range(3):
+        for j in range(3):
+            Ez[i, j] = C[i, j] + Pee[i, j]
+    for a in range(6):
+        x[a] += K[a, 0] * y[0] + K[a, 1] * y[1] + K[a, 2] * y[2]
+        for c in range(6):
+            P[a, c] -= K[a, 0] * M[c, 0] + K[a, 1] * M[c, 1] + K[a, 2] * M[c, 2]
+        for j in range(3):
+            C[a, j] -= K[a, 0] * Ez[0, j] + K[a, 1] * Ez[1, j] + K[a, 2] * Ez[2, j]
+    for i in range(6):
+        for j in range(i + 1, 6):
+            m = 0.5 * (P[i, j] + P[j, i])
+            P[i, j] = m
+            P[j, i] = m

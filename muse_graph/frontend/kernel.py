@@ -23,7 +23,7 @@ from muse_graph.frontend._so3 import (
 )
 from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
-from muse_graph.frontend.fusion import kf_predict, kf_update
+from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_position
 from muse_graph.frontend.leg_odometry import fuse_legs
 from muse_graph.frontend.slip import debounce_step, foot_speed_horizontal
 
@@ -35,7 +35,8 @@ ACC_DENSITY, CAM_VEL_VAR, CAM_POS_VAR, P0_POS, P0_VEL = 11, 12, 13, 14, 15
 SLIP_ON, V_SLIP, N_DEBOUNCE, SLIP_GAIN = 16, 17, 18, 19
 USE_CAM_VEL, USE_CAM_POS, GRAVITY, V_SLIP_LEAVE = 20, 21, 22, 23
 GAP_S, GAP_ACC_STD, GAP_GYRO_STD = 24, 25, 26
-N_PARAMS = 27
+AID_ON, AID_TIMEOUT = 27, 28
+N_PARAMS = 29
 
 
 @njit(cache=True)
@@ -84,7 +85,7 @@ def run_filter(
     mag_fresh; cam_ok: (N,) a camera sample maps to this
     step; cam_p, cam_v: (N, 3) base position and velocity in the camera odometry frame o;
     cam_R: (N, 3, 3) R_ob; cam_pos_drift_var: (N, 3) camera position drift variance of the
-    step per world axis, m², added to the white R3 (it grows with the path since the anchor);
+    step per world axis, m² (grows with the path since the anchor; a consider state, not R3);
     p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
     −(J q̇ + ω_meas × p); cov_legs: (N, L, 3, 3); contact, cone: (N, L) bool; R0: (3, 3) initial
     R_wb. The anchor index is the first camera step (−1 without camera).
@@ -101,6 +102,8 @@ def run_filter(
     v_enter, v_leave = params[V_SLIP], min(params[V_SLIP_LEAVE], params[V_SLIP])
     cam_vel_cov = params[CAM_VEL_VAR] * np.eye(3)
     cam_pos_cov = np.zeros((3, 3))
+    C = np.zeros((6, 3))  # cov([p, v], camera drift e)
+    Pee = np.zeros((3, 3))  # cov(e): the drift variance since the anchor
 
     R_bar = R0.copy()
     q_bar = rot_to_quat(R_bar)
@@ -126,6 +129,10 @@ def run_filter(
     v_legs = np.empty((n_legs, 3))
     u_prev = mv3(R_bar, f_b[0]) + g_w
     zero3 = np.zeros(3)
+    aid_on = params[AID_ON] > 0.5
+    a_w = np.zeros(3)  # world acceleration of the KF velocity over the last step, m/s²
+    v_prev = np.zeros(3)
+    unaided_s = 1e9
 
     for k in range(n):
         t_start = monotonic_ns()
@@ -136,9 +143,10 @@ def run_filter(
             w_mid = 0.5 * (omega[k - 1] + omega[k])
             cam_mag = anchor >= 0 and mag_ok[k]
             m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
+            f_ref = a_w - g_w  # world specific force: the attitude's gravity reference
             if imu_ok[k]:
                 R_new, b_new = nlo_step(
-                    R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag
+                    R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag, f_ref
                 )
             else:  # no accelerometer: propagate only
                 R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
@@ -152,7 +160,7 @@ def run_filter(
                 q_att += params[GAP_GYRO_STD] ** 2
             q_hat, b_hat, P_att = xkf_step(
                 q_hat, b_hat, P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
-                z_f, z_m, m_n, True, params[R_ACC], r_m, q_att, params[Q_BIAS], imu_ok[k],
+                z_f, z_m, m_n, True, params[R_ACC], r_m, q_att, params[Q_BIAS], imu_ok[k], f_ref,
             )  # fmt: skip
             R_bar, q_bar, b_bar = R_new, q_new, b_new
             if q_bar[0] * q_hat[0] + dot3(q_bar[1:], q_hat[1:]) < params[RESET_THR]:
@@ -165,10 +173,10 @@ def run_filter(
         R_hat = quat_to_rot(q_hat)
         u = mv3(R_hat, f_b[k]) + g_w
         if with_imu:
-            kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY])
+            kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY], C)
         elif k > 0:
             # IMU samples missing: the acceleration is unknown (zero mean, larger density).
-            kf_predict(x, P, zero3, zero3, dt[k], params[GAP_ACC_STD])
+            kf_predict(x, P, zero3, zero3, dt[k], params[GAP_ACC_STD], C)
         u_prev = u
         v_pred = x[3:6].copy()
 
@@ -213,7 +221,7 @@ def run_filter(
             if k == 0:
                 x[3:6] = mv3(R_hat, v_b)
             else:
-                kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3)
+                kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, C)
 
         # Camera: anchored to the filter's pose at its first sample.
         if cam_ok[k]:
@@ -223,11 +231,24 @@ def run_filter(
                 p_wo = x[0:3] - mv3(R_wo, cam_p[k])
                 m_n = mv3(R_wo, x_o)
             if params[USE_CAM_VEL] > 0.5:
-                kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3)
+                kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C)
             if params[USE_CAM_POS] > 0.5 and anchor < k:
                 for i in range(3):
-                    cam_pos_cov[i, i] = params[CAM_POS_VAR] + cam_pos_drift_var[k, i]
-                kf_update(x, P, mv3(R_wo, cam_p[k]) + p_wo, cam_pos_cov, 0)
+                    cam_pos_cov[i, i] = params[CAM_POS_VAR]
+                    Pee[i, i] = cam_pos_drift_var[k, i]
+                kf_update_camera_position(x, P, C, Pee, mv3(R_wo, cam_p[k]) + p_wo, cam_pos_cov)
+
+        # Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes
+        # the gravity reference of the next attitude step a world specific force. Without a
+        # velocity measurement for aiding_timeout_s it falls back to quasi-static (a = 0).
+        aided = n_s > 0 or (cam_ok[k] and params[USE_CAM_VEL] > 0.5)
+        unaided_s = 0.0 if aided else unaided_s + dt[k]
+        if aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= params[AID_TIMEOUT]:
+            for i in range(3):
+                a_w[i] = (x[3 + i] - v_prev[i]) / dt[k]
+        else:
+            a_w[:] = 0.0
+        v_prev[:] = x[3:6]
 
         out_p[k] = x[0:3]
         out_v[k] = x[3:6]

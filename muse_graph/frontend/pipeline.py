@@ -526,6 +526,7 @@ def _params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> F64:
     p[K.USE_CAM_POS] = float(use_camera and fu.camera_position)
     p[K.GRAVITY] = gravity
     p[K.GAP_S], p[K.GAP_ACC_STD], p[K.GAP_GYRO_STD] = cfg.imu_gap_s, fu.gap_acc_std, a.gap_gyro_std
+    p[K.AID_ON], p[K.AID_TIMEOUT] = float(a.acceleration_aided), a.aiding_timeout_s
     return p
 
 

@@ -32,6 +32,7 @@ from tests.faults.helpers import (
 )
 
 BOUND = 1.5  # the issue's factor over the proprioceptive-only run
+FILTER_AIR_BOUND = 2.5  # the lifted filter against the fault-free legs (camera drift, see test)
 
 
 @pytest.fixture(scope="module")
@@ -195,11 +196,20 @@ def test_lifted_robot_has_no_leg_information_and_bounded_error(
             f"{bound:.4f} m"
         )
     # The smoother, which fills the window from both sides, also stays within 1.5 x the
-    # fault-free proprioceptive run (the filter cannot: camera velocity alone, see the report).
+    # fault-free proprioceptive run.
     got = run_drift(out, "isam2", 7.0, 9.0, t0)
     clean = run_drift(proprio15, "isam2", 7.0, 9.0, t0)
     assert got <= BOUND * clean, (
         f"isam2 lifted drift {got:.4f} m > {BOUND} x fault-free {clean:.4f}"
+    )
+    # The causal filter in the air follows the camera velocity, whose own drift over these 2 s
+    # (1% of the distance plus heading drift: 0.8-1.5 cm on seeds 0-2) is already 1.1-1.7 x the
+    # fault-free legs'; measured 1.9-2.3 x on seeds 0-2 (it was 2-2.8 x before the attitude's
+    # acceleration aiding removed most of the 1° tilt error at the window's start).
+    got = run_drift(out, "filter", 7.0, 9.0, t0)
+    clean = run_drift(proprio15, "filter", 7.0, 9.0, t0)
+    assert got <= FILTER_AIR_BOUND * clean, (
+        f"filter lifted drift {got:.4f} m > {FILTER_AIR_BOUND} x fault-free {clean:.4f}"
     )
 
 

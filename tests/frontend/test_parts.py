@@ -7,7 +7,7 @@ import pytest
 
 from muse_graph.errors import RecordingError
 from muse_graph.frontend.contact import hysteresis
-from muse_graph.frontend.fusion import kf_predict, kf_update
+from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_position
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
     fuse_legs,
@@ -25,7 +25,7 @@ def test_kf_prediction_integrates_constant_and_linear_acceleration_exactly() -> 
     a = np.array([0.3, 0.1, -0.4])
     dt, n = 0.004, 1000
     for _ in range(n):
-        kf_predict(x, P, a, a, dt, 0.1)
+        kf_predict(x, P, a, a, dt, 0.1, np.zeros((6, 3)))
     t = n * dt
     assert np.allclose(x[:3], [0.5, -0.2, 0.1] * np.array(t) + 0.5 * a * t**2, atol=1e-10), (
         "position does not follow p = v t + a t²/2"
@@ -34,7 +34,7 @@ def test_kf_prediction_integrates_constant_and_linear_acceleration_exactly() -> 
     # A linearly varying acceleration a(t) = j t: p(t) = j t³ / 6 exactly with the ramp input.
     x, j = np.zeros(6), np.array([1.0, -2.0, 0.5])
     for k in range(n):
-        kf_predict(x, P, j * k * dt, j * (k + 1) * dt, dt, 0.1)
+        kf_predict(x, P, j * k * dt, j * (k + 1) * dt, dt, 0.1, np.zeros((6, 3)))
     assert np.allclose(x[:3], j * t**3 / 6, atol=1e-9), "ramp input not integrated exactly"
 
 
@@ -44,7 +44,7 @@ def test_kf_covariance_matches_the_textbook_formulas() -> None:
     P0 = A @ A.T + np.eye(6)
     dt, sa = 0.01, 0.2
     P = P0.copy()
-    kf_predict(np.zeros(6), P, np.zeros(3), np.zeros(3), dt, sa)
+    kf_predict(np.zeros(6), P, np.zeros(3), np.zeros(3), dt, sa, np.zeros((6, 3)))
     Phi = np.block([[np.eye(3), dt * np.eye(3)], [np.zeros((3, 3)), np.eye(3)]])
     Q = sa**2 * np.kron(np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]]), np.eye(3))
     assert np.allclose(P, Phi @ P0 @ Phi.T + Q, atol=1e-12), "P != Φ P Φ^T + Q"
@@ -57,9 +57,52 @@ def test_kf_covariance_matches_the_textbook_formulas() -> None:
     x_ref = x + K @ (z - H @ x)
     P_ref = (np.eye(6) - K @ H) @ P
     x2, P2 = x.copy(), P.copy()
-    kf_update(x2, P2, z, Rz, 3)
+    kf_update(x2, P2, z, Rz, 3, np.zeros((6, 3)))
     assert np.allclose(x2, x_ref, atol=1e-12), "velocity update state differs from the textbook"
     assert np.allclose(P2, P_ref, atol=1e-12), "velocity update covariance differs"
+
+
+def test_camera_position_consider_update_is_the_augmented_kf_without_drift_update() -> None:
+    """The Schmidt update equals the 9-state KF on [p, v, e] (z3 = p + e + w) for x and the
+    covariances, except that e and its variance are left as they were (a consider state)."""
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(9, 9))
+    Pa = A @ A.T + np.eye(9) * 0.1  # joint covariance of [p, v, e]
+    x = rng.normal(size=6)
+    z = rng.normal(size=3)
+    Rw = np.diag([0.02, 0.03, 0.01])
+    H = np.hstack([np.eye(3), np.zeros((3, 3)), np.eye(3)])
+    S = H @ Pa @ H.T + Rw
+    K = Pa @ H.T @ np.linalg.inv(S)
+    xa = np.concatenate([x, np.zeros(3)]) + K @ (z - H @ np.concatenate([x, np.zeros(3)]))
+    Pa_ref = Pa - K @ S @ K.T
+    P, C, Pee = Pa[:6, :6].copy(), Pa[:6, 6:].copy(), Pa[6:, 6:].copy()
+    x2 = x.copy()
+    kf_update_camera_position(x2, P, C, Pee, z, Rw)
+    assert np.allclose(x2, xa[:6], atol=1e-12), "state differs from the augmented KF's"
+    assert np.allclose(P, Pa_ref[:6, :6], atol=1e-12), "cov(x) differs from the augmented KF's"
+    assert np.allclose(C, Pa_ref[:6, 6:], atol=1e-12), "cov(x, e) differs from the augmented KF's"
+    assert np.allclose(Pee, Pa[6:, 6:]), "the consider state's covariance must not change"
+
+
+def test_repeated_camera_positions_sharing_one_drift_are_not_averaged_away() -> None:
+    """n samples of p + e + w (drift variance d, white variance r): the position variance must
+    stay near d, the error the samples share, instead of shrinking like 1/n."""
+    d, r, n = 0.04, 0.25, 2000
+    P = np.eye(6)
+    C = np.zeros((6, 3))
+    Pee = np.eye(3) * d
+    x = np.zeros(6)
+    for _ in range(n):
+        kf_update_camera_position(x, P, C, Pee, np.zeros(3), np.eye(3) * r)
+    var = np.diag(P)[:3]
+    # The optimum (the full KF on [p, v, e]) sees z̄ = p + e + w̄, var(e + w̄) = d + r/n, so its
+    # posterior variance is 1 / (1 + 1 / (d + r/n)); a consider filter, which never updates e,
+    # cannot beat it. A white KF (R = d + r per sample) would reach (d + r)/n instead.
+    best = 1.0 / (1.0 + 1.0 / (d + r / n))
+    assert (var >= best * (1 - 1e-9)).all(), f"position variance {var} below the optimum {best}"
+    assert (var <= 1.1 * d).all(), f"position variance {var} not near the drift variance {d}"
+    assert (var > 100 * (d + r) / n).all(), "the samples were averaged as if independent"
 
 
 def test_hysteresis_enters_above_high_and_leaves_below_low() -> None:

@@ -136,3 +136,26 @@ def test_suspect_leg_is_left_out_before_the_slip_flag(robot, rec) -> None:
     v_b = np.einsum("nji,nj->ni", R, gt.velocity[k0 : k0 + 100])
     err = np.linalg.norm(res.leg_velocity_b[k0 : k0 + 100] - v_b, axis=1).max()
     assert err < 0.02, f"fused leg velocity off by {err:.3f} m/s while FL slides"
+
+
+@pytest.mark.parametrize("camera", [False, True])
+def test_acceleration_aiding_removes_the_tilt_error_of_sustained_accelerations(
+    robot, sim, camera
+) -> None:
+    """Noise-off flat trot (it speeds up from standing and turns): the quasi-static gravity
+    reference tilts the estimate by about atan(|a_lf| / g) under sustained accelerations (the
+    start alone: 0.5 m/s in ~1 s, over 1°); with the KF's acceleration in the reference the
+    tilt follows the truth, whose only error left is the model's."""
+    from muse_graph.geometry import rot_to_rotvec
+
+    rec = sim("flat_trot", duration=15.0, noise=False)
+    g = rec.groundtruth
+    tilt = {}
+    for aid in (True, False):
+        cfg = FrontendConfig(camera=camera, attitude={"acceleration_aided": aid})
+        fr = FilterPipeline(robot, cfg).run(rec)
+        j = np.clip(np.searchsorted(g.t_ns, fr.t_ns), 0, len(g.t_ns) - 1)
+        E = quat_to_rot(fr.quat) @ np.swapaxes(quat_to_rot(g.quat[j]), 1, 2)
+        tilt[aid] = float(np.degrees(np.linalg.norm(rot_to_rotvec(E)[:, :2], axis=1)).max())
+    assert tilt[False] > 0.5, f"quasi-static tilt error {tilt[False]:.3f}° (expected > 0.5°)"
+    assert tilt[True] < 0.05, f"aided tilt error {tilt[True]:.3f}° >= 0.05° on exact sensors"
