@@ -78,7 +78,7 @@ def rocks() -> None:
     assert rec.feet is not None and rec.feet.gt_slip is not None
     print(f"{'v_slip':>6} {'ATE on':>8} {'ATE off':>8} {'cut':>6} {'precision':>9} {'recall':>7}")
     off = _ate(rec, _run(rec, camera=False, slip={"enabled": False}).to_trajectory())
-    for v in (0.15, 0.1):
+    for v in (FrontendConfig().slip.v_slip, 0.15, 0.1):  # the default first
         res = _run(rec, camera=False, slip={"v_slip": v})
         on = _ate(rec, res.to_trajectory())
         p, r = precision_recall(res.slip, rec.feet.gt_slip)
