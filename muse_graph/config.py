@@ -547,7 +547,11 @@ class BackendIsam2Config(StrictModel):
     """iSAM2 settings (also used by the fixed lag, except the factorization: its own key)."""
 
     relinearize_threshold: float = Field(
-        0.01, gt=0, description="relinearize variables whose delta exceeds this"
+        1e-3,
+        gt=0,
+        description="relinearize variables whose delta exceeds this (0.01 left the final "
+        "estimate short of the batch optimum along the weakly observed yaw / gyro-bias-z "
+        "direction: 60-s rocks graph cost 4067 vs 4053, ATE off by up to 40%)",
     )
     relinearize_skip: int = Field(
         10, ge=1, description="check relinearization every N updates (1: every update, slower)"

@@ -215,10 +215,11 @@ def solve_isam2(
         upd.append(time.perf_counter() - t)
     assert est is not None
     # Extra relinearize-and-solve passes over the whole tree after the last keyframe: the final
-    # isam2 estimate should be the converged smoothing solution, not one GN step per update.
+    # isam2 estimate should be the converged smoothing solution (batch's), not one GN step per
+    # update; each pass relinearizes regardless of relinearize_skip.
     t = time.perf_counter()
     for _ in range(cfg.isam2.final_iterations):
-        isam.update()
+        isam.update(force_relinearize=True)
     # A complete back-substitution: the per-update ones stop at the wildfire threshold.
     est = isam.calculateBestEstimate()
     upd[-1] += time.perf_counter() - t

@@ -3,12 +3,17 @@ the 60-s figures are in benchmarks/bench_backend.py)."""
 
 from __future__ import annotations
 
+import gtsam
 import numpy as np
 import pytest
+from gtsam.symbol_shorthand import B, V, X
 
-from muse_graph.backend import run_smoother
+from muse_graph.backend import build_problem, run_smoother
 from muse_graph.backend.compare import run_all
+from muse_graph.backend.solvers import solve_batch, solve_isam2
 from muse_graph.config import BackendConfig, Config
+from muse_graph.frontend.pipeline import FilterPipeline
+from muse_graph.geometry import quat_to_rot
 from muse_graph.metrics import Trajectory, ate, nees
 from muse_graph.robot import load_robot
 
@@ -117,3 +122,37 @@ def test_batch_keyframe_nees_with_default_noise(sim, scenario: str, camera: bool
     20-s runs, seed 0 (measured 6.5 and 6.7; the 60-s matrix is in bench_backend)."""
     m = batch_nees_default(sim(scenario, duration=20.0), camera)
     assert 3.0 <= m <= 12.0, f"{scenario} camera={camera}: batch pose NEES mean {m:.2f}"
+
+
+def _values_of(result) -> gtsam.Values:
+    """The keyframe states of a SmootherResult as GTSAM Values (X, V, B keys)."""
+    ks = result.keyframes
+    v = gtsam.Values()
+    for k in range(len(ks)):
+        R = gtsam.Rot3(quat_to_rot(ks.quat[k]))
+        v.insert(X(k), gtsam.Pose3(R, ks.position[k]))
+        v.insert(V(k), ks.velocity[k])
+        v.insert(B(k), gtsam.imuBias.ConstantBias(ks.acc_bias[k], ks.gyro_bias[k]))
+    return v
+
+
+def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
+    """iSAM2's final estimate and batch LM minimise the same graph, so after the final passes
+    iSAM2 must sit at batch's cost. Noisy rocks (Cauchy leg kernel, camera between factors)
+    has a weakly observed yaw / gyro-bias-z direction where a relinearize threshold of 0.01
+    left iSAM2 short of the optimum (here: cost +0.4%, keyframes up to 18 mm apart; 1e-3:
+    +0.03%, 2.7 mm)."""
+    rec = sim("rocks_slippery_trot", duration=20.0)
+    cfg = Config()
+    robot = _robot(rec)
+    fr = FilterPipeline(robot, cfg.frontend).run(rec)
+    bc = cfg.backend
+    bc.covariances = False
+    problem = build_problem(rec, bc, fr, robot)
+    graph = problem.graph()
+    isam, _ = solve_isam2(problem, bc)
+    batch = solve_batch(problem, bc)
+    c_i, c_b = graph.error(_values_of(isam)), graph.error(_values_of(batch))
+    assert c_i <= c_b * (1 + 1e-3), f"iSAM2 final cost {c_i:.3f} above batch's {c_b:.3f}"
+    d = np.linalg.norm(isam.keyframes.position - batch.keyframes.position, axis=1).max()
+    assert d < 5e-3, f"iSAM2 and batch keyframes {d * 1e3:.2f} mm apart (limit 5 mm)"
