@@ -21,6 +21,16 @@ from muse_graph.frontend._so3 import inv3
 
 
 @njit(cache=True)
+def _symmetrize(P):
+    """Replace P (6, 6) by (P + Pᵀ)/2 in place: round-off must not make it asymmetric."""
+    for i in range(6):
+        for j in range(i + 1, 6):
+            m = 0.5 * (P[i, j] + P[j, i])
+            P[i, j] = m
+            P[j, i] = m
+
+
+@njit(cache=True)
 def kf_predict(x, P, u0, u1, dt, acc_density, C):
     """Propagate x (6,) and P (6, 6) over dt with inputs u0, u1 (3,) at its ends; in place.
 
@@ -79,11 +89,7 @@ def kf_update(x, P, z, Rz, offset, C):
     for a in range(6):
         for j in range(3):
             C[a, j] -= K[a, 0] * HC[0, j] + K[a, 1] * HC[1, j] + K[a, 2] * HC[2, j]
-    for i in range(6):
-        for j in range(i + 1, 6):
-            m = 0.5 * (P[i, j] + P[j, i])
-            P[i, j] = m
-            P[j, i] = m
+    _symmetrize(P)
     d2 = 0.0
     for i in range(3):
         for j in range(3):
@@ -125,8 +131,4 @@ def kf_update_camera_position(x, P, C, Pee, z, Rw):
             P[a, c] -= K[a, 0] * M[c, 0] + K[a, 1] * M[c, 1] + K[a, 2] * M[c, 2]
         for j in range(3):
             C[a, j] -= K[a, 0] * Ez[0, j] + K[a, 1] * Ez[1, j] + K[a, 2] * Ez[2, j]
-    for i in range(6):
-        for j in range(i + 1, 6):
-            m = 0.5 * (P[i, j] + P[j, i])
-            P[i, j] = m
-            P[j, i] = m
+    _symmetrize(P)
