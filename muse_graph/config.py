@@ -587,6 +587,14 @@ class BackendConfig(StrictModel):
         "absolute position and yaw grow weaker against the stiff IMU chain until Cholesky fails "
         "(long_trot: at 526 s, window condition number ~1e14); cholesky is ~2x faster",
     )
+    fixed_lag_relinearize_skip: int = Field(
+        1,
+        ge=1,
+        description="the fixed-lag smoother checks relinearization every N updates: 1, because "
+        "a keyframe leaving the window is marginalized at its current linearization point, and "
+        "with iSAM2's skip of 10 stale points let the weak absolute yaw and position wander "
+        "(long_trot 10 min: ATE 10.8 m with skip 10, 0.98 m with 1; filter 0.78 m)",
+    )
     batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
     covariances: bool = Field(True, description="compute keyframe marginal covariances")
     recover: bool = Field(

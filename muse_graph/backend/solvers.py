@@ -98,12 +98,14 @@ def hold_linearization_point(
 
 
 def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Params:
-    """iSAM2 parameters; the fixed-lag smoother's have its own factorization and keep GTSAM's
-    default wildfire threshold (1e-3), since its states are read as they leave the window."""
+    """iSAM2 parameters; the fixed-lag smoother's have its own factorization and relinearize
+    skip, and keep GTSAM's default wildfire threshold (1e-3), since its states are read as they
+    leave the window."""
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
     p.relinearizeSkip = cfg.isam2.relinearize_skip
     if fixed_lag:
+        p.relinearizeSkip = cfg.fixed_lag_relinearize_skip
         p.setFactorization(cfg.fixed_lag_factorization.upper())
     else:
         p.setFactorization(cfg.isam2.factorization.upper())
