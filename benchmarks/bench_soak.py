@@ -4,7 +4,9 @@ with resident memory and time per update recorded at each minute.
 ``python -m benchmarks soak`` (MUSE_SOAK_DURATION=S for a shorter run). The filter runs on the
 whole recording at once, so its per-minute figures are the compiled kernel's step times of that
 minute; the fixed-lag smoother is timed between consecutive updates (one per keyframe). RSS is
-read from /proc/self/statm, so GTSAM's C++ allocations count too.
+read from /proc/self/statm, so GTSAM's C++ allocations count too. The ATE columns are the RMSE
+of each minute's poses within the whole run's se3-aligned ATE (how the error grows along the
+log); the last line gives the whole-run figures and the RSS ratio (issue 6: end < 1.2x minute 2).
 """
 
 from __future__ import annotations
@@ -70,6 +72,17 @@ def main() -> None:
     fl_s = time.perf_counter() - t
 
     ft = (fr.t_ns - fr.t_ns[0]) * 1e-9
+    gt = Trajectory.from_groundtruth(rec)
+    a_f = ate(gt, fr.to_trajectory())
+    a_fl = ate(gt, fl.to_trajectory()) if fl is not None else None
+
+    def minute_rmse(a, m: int) -> str:
+        if a is None:
+            return "-"
+        tm = (a.t_ns - fr.t_ns[0]) * 1e-9
+        e = a.trans_m[(tm >= 60 * m) & (tm < 60 * (m + 1))]
+        return f"{np.sqrt(np.mean(e**2)):.3f}" if e.size else "-"
+
     print(
         f"long_trot {duration:.0f} s: simulate {sim_s:.1f} s, input checks {check_s * 1e3:.0f} ms "
         f"({len(notes)} warnings), filter {fr.runtime_s:.1f} s "
@@ -78,8 +91,9 @@ def main() -> None:
         f"{problem.kf_t_ns.size} keyframes) {stop}"
     )
     print("| minute | filter step mean [µs] | filter step p99 [µs] | fixed-lag update mean [ms] "
-          "| fixed-lag update max [ms] | RSS [MB] |")  # fmt: skip
-    print("|---|---|---|---|---|---|")
+          "| fixed-lag update max [ms] | RSS [MB] | filter ATE [m] "
+          "| fixed-lag ATE [m] |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|")
     for m in range(int(minute_of.max()) + 1):
         fs = fr.step_time_s[(ft >= 60 * m) & (ft < 60 * (m + 1))] * 1e6
         us = upd_s[minute_of == m]
@@ -91,15 +105,19 @@ def main() -> None:
             f"{us.mean():.2f}" if us.size else "-",
             f"{us.max():.1f}" if us.size else "-",
             f"{rss_min[m]:.0f}" if m in rss_min else "-",
+            minute_rmse(a_f, m),
+            minute_rmse(a_fl, m),
         ]
         print("| " + " | ".join(row) + " |")
-    gt = Trajectory.from_groundtruth(rec)
-    errs = [f"filter {ate(gt, fr.to_trajectory()).stats['rmse']:.3f} m"]
-    if fl is not None:
+    errs = [f"filter {a_f.stats['rmse']:.3f} m"]
+    if fl is not None and a_fl is not None:
         kf = ate(gt, fl.to_trajectory(keyframes_only=True)).stats["rmse"]
-        errs.append(f"fixed_lag {ate(gt, fl.to_trajectory()).stats['rmse']:.3f} m")
+        errs.append(f"fixed_lag {a_fl.stats['rmse']:.3f} m")
         errs.append(f"fixed_lag keyframes {kf:.3f} m")
     print(f"ATE (se3) over the whole run: {', '.join(errs)}")
+    if 1 in rss_min:
+        end = rss_min[max(rss_min)]
+        print(f"RSS end / minute 2: {end:.0f} / {rss_min[1]:.0f} MB = {end / rss_min[1]:.3f}")
 
 
 if __name__ == "__main__":
