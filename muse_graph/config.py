@@ -451,12 +451,11 @@ class BackendPriorConfig(StrictModel):
     vel_sigma: float = Field(0.05, gt=0, description="velocity prior sigma, m/s")
     acc_bias_sigma: float = Field(0.1, gt=0, description="accelerometer bias prior sigma, m/s²")
     gyro_bias_sigma: float = Field(
-        0.005,
+        0.01,
         gt=0,
-        description="gyro bias prior sigma, rad/s: the IMU's turn-on bias (the simulated IMU's "
-        "is 5 mrad/s in norm; set your IMU's). Legs + IMU barely observe the z bias on a steady "
-        "trot (it trades against a lateral acc bias), so 0.01 let it run off on rocks (60 s, no "
-        "camera: 12 mrad/s off, 12° of yaw)",
+        description="gyro bias prior sigma, rad/s. Legs + IMU barely observe the z bias on a "
+        "steady trot (it trades against a lateral acc bias), so this prior is what holds it "
+        "without the camera; 0.005 helps 60-s rocks but pulls short logs' bias toward 0",
     )
 
 
