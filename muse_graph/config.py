@@ -457,6 +457,31 @@ class BackendPriorConfig(StrictModel):
         "steady trot (it trades against a lateral acc bias), so this prior is what holds it "
         "without the camera; 0.005 helps 60-s rocks but pulls short logs' bias toward 0",
     )
+    gyro_bias_from_rest: bool = Field(
+        True,
+        description="when the log starts at rest (rest_min_s or longer), the gyro bias prior is "
+        "the mean gyro reading there, with sigma rest_sigma_floor ⊕ σ_g/√T (else the prior "
+        "source's bias and gyro_bias_sigma); this is what pins the heading's z bias",
+    )
+    rest_min_s: float = Field(
+        0.5, gt=0, description="shortest initial rest that sets the gyro bias prior, s"
+    )
+    rest_gyro_max: float = Field(
+        0.02,
+        gt=0,
+        description="at rest every 0.1-s mean of the gyro stays below this norm, rad/s",
+    )
+    rest_acc_tol: float = Field(
+        0.3,
+        gt=0,
+        description="at rest every 0.1-s mean of the specific-force norm stays this close to g, "
+        "m/s²",
+    )
+    rest_sigma_floor: float = Field(
+        5e-4,
+        gt=0,
+        description="smallest sigma of the gyro bias from rest (a standing robot sways), rad/s",
+    )
 
 
 class BackendLegConfig(StrictModel):

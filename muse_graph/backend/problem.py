@@ -42,6 +42,7 @@ from muse_graph.backend.measurements import (
     leg_velocity_at,
     velocity_transport,
 )
+from muse_graph.backend.rest import rest_gyro_bias
 from muse_graph.config import BackendConfig
 from muse_graph.geometry import quat_to_rot, rot_to_quat
 from muse_graph.recording import Recording
@@ -223,6 +224,20 @@ def build_problem(
     K = kf.size
 
     prior_nav, prior_gb = _prior_state(rec, front, imu, cfg.prior.source, warnings)
+    gyro_bias_sigma = cfg.prior.gyro_bias_sigma
+    if cfg.prior.gyro_bias_from_rest:
+        p = cfg.prior
+        rest = rest_gyro_bias(
+            imu,
+            noise["gyro_noise_density"],
+            p.rest_sigma_floor,
+            p.rest_min_s,
+            p.rest_gyro_max,
+            p.rest_acc_tol,
+            rec.meta.gravity,
+        )
+        if rest is not None:
+            prior_gb, gyro_bias_sigma = rest.bias, min(rest.sigma, gyro_bias_sigma)
     prior_bias = gtsam.imuBias.ConstantBias(np.zeros(3), prior_gb)
 
     use_front_init = cfg.initial_values == "frontend" and hasattr(front, "quat")
@@ -274,7 +289,7 @@ def build_problem(
                     )
                 )
             if "bias" in priors:
-                sig = np.array([p.acc_bias_sigma] * 3 + [p.gyro_bias_sigma] * 3)
+                sig = np.array([p.acc_bias_sigma] * 3 + [gyro_bias_sigma] * 3)
                 g.push_back(
                     gtsam.PriorFactorConstantBias(B(0), bias, gtsam.noiseModel.Diagonal.Sigmas(sig))
                 )
