@@ -299,7 +299,8 @@ def build_problem(
             bias = prior_bias
             if i0 in gap_starts and i1 == i0 + 1:
                 dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
-                nav = _bridge(g, k, prev, dt, noise)
+                legs_gap = _leg_motion(front, int(kf_t[k - 1]), int(kf_t[k]))
+                nav = _bridge(g, k, prev, dt, noise, legs_gap)
                 warnings.append(
                     f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
                     f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
@@ -409,13 +410,26 @@ class _Anchors:
 
 
 def _bridge(
-    g: gtsam.NonlinearFactorGraph, k: int, prev: gtsam.NavState, dt: float, noise: dict[str, float]
+    g: gtsam.NonlinearFactorGraph,
+    k: int,
+    prev: gtsam.NavState,
+    dt: float,
+    noise: dict[str, float],
+    leg_motion: F64 | None = None,
 ) -> gtsam.NavState:
-    """Weak factors across an IMU gap of dt seconds: constant velocity (1 m/s² of unmodelled
-    acceleration), a rotation sigma of 0.5 rad, and the bias random walk over dt."""
+    """Weak factors across an IMU gap of dt seconds: a rotation sigma of 0.5 rad, the bias
+    random walk over dt, and for the translation either constant velocity (1 m/s² of
+    unmodelled acceleration) or ``leg_motion`` (3,), the displacement in the previous
+    keyframe's base frame that the legs measured through the gap, with 1 mm + 3 mm/s (the
+    legs' displacement over a 1-s gap of a simulated trot is within 1.5 mm)."""
     v = prev.velocity()
-    Z = gtsam.Pose3(gtsam.Rot3(), prev.pose().rotation().unrotate(v * dt))
-    sig_pose = np.array([0.5] * 3 + [0.1 + 0.5 * dt * dt + 0.5 * dt] * 3)
+    if leg_motion is None:
+        Z = gtsam.Pose3(gtsam.Rot3(), prev.pose().rotation().unrotate(v * dt))
+        sig_t = 0.1 + 0.5 * dt * dt + 0.5 * dt
+    else:
+        Z = gtsam.Pose3(gtsam.Rot3(), np.asarray(leg_motion, dtype=float))
+        sig_t = 0.001 + 0.003 * dt
+    sig_pose = np.array([0.5] * 3 + [sig_t] * 3)
     g.push_back(
         gtsam.BetweenFactorPose3(X(k - 1), X(k), Z, gtsam.noiseModel.Diagonal.Sigmas(sig_pose))
     )
@@ -435,6 +449,23 @@ def _bridge(
     )
     pose = prev.pose().compose(Z)
     return gtsam.NavState(pose.rotation(), pose.translation(), v)
+
+
+def _leg_motion(front: Any, t0: int, t1: int) -> F64 | None:
+    """Displacement (3,) m from t0 to t1 (ns) in the base frame at t0, integrated from the front
+    end's fused leg velocity and attitude; None where the legs do not cover the span."""
+    if front is None or not hasattr(front, "quat"):
+        return None
+    i = np.flatnonzero((front.t_ns >= t0) & (front.t_ns <= t1))
+    if i.size < 2:
+        return None
+    v_b = np.asarray(front.leg_velocity_b)[i]
+    if not np.isfinite(v_b).all():
+        return None
+    R = quat_to_rot(np.asarray(front.quat)[i])
+    v_0 = np.einsum("ij,njk,nk->ni", R[0].T, R, v_b)  # in the base frame at t0
+    dt = np.diff(front.t_ns[i]) * 1e-9
+    return np.asarray((0.5 * (v_0[1:] + v_0[:-1]) * dt[:, None]).sum(axis=0))
 
 
 def predict_state(

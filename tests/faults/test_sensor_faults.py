@@ -138,16 +138,10 @@ def test_imu_gap_completes_bounded_and_inflates_covariance(
         for name in ("filter", "isam2"):
             got = run_drift(out, name, 8.0, 9.0 + length, t0)
             bound = run_drift(proprio15, name, 8.0, 9.0 + length, t0)
-            msg = (
+            assert got <= BOUND * bound, (
                 f"{name}: drift {got:.4f} m over the 1-s IMU gap and 1 s after > {BOUND} x the "
                 f"proprioceptive-only run's {bound:.4f} m"
             )
-            if name == "isam2" and got > BOUND * bound:
-                # Known shortfall (issue 9 left open): the smoother bridges the gap with weak
-                # priors and measured 14.8 mm against 1.5 x 6.1 mm once the gyro-bias prior
-                # from the initial rest sharpened the reference run. The filter bound holds.
-                pytest.xfail(msg)
-            assert got <= BOUND * bound, msg
 
 
 def test_imu_gap_over_max_gap_stops_naming_the_time(
