@@ -300,7 +300,8 @@ def build_problem(
             if i0 in gap_starts and i1 == i0 + 1:
                 dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
                 legs_gap = _leg_motion(front, int(kf_t[k - 1]), int(kf_t[k]))
-                nav = _bridge(g, k, prev, dt, noise, legs_gap)
+                turn = _front_turn(front, kf_t[k - 1 : k + 1])
+                nav = _bridge(g, k, prev, dt, noise, legs_gap, turn)
                 warnings.append(
                     f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
                     f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
@@ -416,9 +417,11 @@ def _bridge(
     dt: float,
     noise: dict[str, float],
     leg_motion: F64 | None = None,
+    front_rotation: gtsam.Rot3 | None = None,
 ) -> gtsam.NavState:
-    """Weak factors across an IMU gap of dt seconds: a rotation sigma of 0.5 rad, the bias
-    random walk over dt, and for the translation either constant velocity (1 m/s² of
+    """Weak factors across an IMU gap of dt seconds: the bias random walk over dt; for the
+    rotation ``front_rotation`` (the front end's turn through the gap) with 0.02 + 0.1·dt rad,
+    else none with 0.5 rad; for the translation either constant velocity (1 m/s² of
     unmodelled acceleration) or ``leg_motion`` (3,), the displacement in the previous
     keyframe's base frame that the legs measured through the gap, with 1 mm + 3 mm/s (the
     legs' displacement over a 1-s gap of a simulated trot is within 1.5 mm)."""
@@ -429,7 +432,12 @@ def _bridge(
     else:
         Z = gtsam.Pose3(gtsam.Rot3(), np.asarray(leg_motion, dtype=float))
         sig_t = 0.001 + 0.003 * dt
-    sig_pose = np.array([0.5] * 3 + [sig_t] * 3)
+    sig_r = 0.5
+    if front_rotation is not None:
+        # The front end turns through the gap on the camera's rate, or holds its attitude.
+        Z = gtsam.Pose3(front_rotation, Z.translation())
+        sig_r = 0.02 + 0.1 * dt
+    sig_pose = np.array([sig_r] * 3 + [sig_t] * 3)
     g.push_back(
         gtsam.BetweenFactorPose3(X(k - 1), X(k), Z, gtsam.noiseModel.Diagonal.Sigmas(sig_pose))
     )
@@ -449,6 +457,15 @@ def _bridge(
     )
     pose = prev.pose().compose(Z)
     return gtsam.NavState(pose.rotation(), pose.translation(), v)
+
+
+def _front_turn(front: Any, t_ns: I64) -> gtsam.Rot3 | None:
+    """The front end's rotation from t_ns[0] to t_ns[1] (base at t0 to base at t1), if any."""
+    if front is None or not hasattr(front, "quat"):
+        return None
+    a, b = _nearest(front.t_ns, t_ns)
+    R = quat_to_rot(np.asarray(front.quat)[[a, b]])
+    return gtsam.Rot3(R[0].T @ R[1])
 
 
 def _leg_motion(front: Any, t0: int, t1: int) -> F64 | None:
