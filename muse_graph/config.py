@@ -428,10 +428,11 @@ class BackendImuConfig(StrictModel):
         None, gt=0, description="gyro bias random walk, rad/s²/√Hz (fallback 1e-4)"
     )
     integration_sigma: float = Field(
-        1e-3,
+        3e-4,
         gt=0,
-        description="preintegration position-integration noise, m/s/√Hz (much smaller values "
-        "make long IMU-only stretches numerically indeterminate)",
+        description="preintegration position-integration noise, m/s/√Hz: a position random walk "
+        "(1e-3 gave 7.7 mm per axis over 60 s and stairs NEES 2.5; much smaller values make "
+        "long IMU-only stretches numerically indeterminate)",
     )
     gap_s: float = Field(
         0.05, gt=0, description="an IMU interval longer than this is a gap bridged by weak priors"
