@@ -238,6 +238,12 @@ def build_problem(
         )
         if rest is not None:
             prior_gb, gyro_bias_sigma = rest.bias, min(rest.sigma, gyro_bias_sigma)
+        else:
+            warnings.append(
+                f"the log does not start with {p.rest_min_s:g} s at rest: gyro bias prior "
+                f"sigma {gyro_bias_sigma:g} rad/s (backend.prior.gyro_bias_sigma); heading "
+                "drifts more without a camera"
+            )
     prior_bias = gtsam.imuBias.ConstantBias(np.zeros(3), prior_gb)
 
     use_front_init = cfg.initial_values == "frontend" and hasattr(front, "quat")

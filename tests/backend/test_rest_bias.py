@@ -46,3 +46,17 @@ def test_rest_gives_the_bias_within_its_standard_error() -> None:
 def test_no_rest_prior_when_the_log_starts_moving_or_rests_too_briefly() -> None:
     assert _bias(_imu(0.0, 4.0)) is None, "a log that starts swaying has no initial rest"
     assert _bias(_imu(0.3, 4.0)) is None, "0.3 s of rest is under rest_min_s = 0.5 s"
+
+
+def test_a_log_that_starts_walking_is_warned_about(sim) -> None:
+    from muse_graph.backend import build_problem
+    from muse_graph.config import BackendConfig
+
+    rec = sim("flat_trot", duration=6.0)  # stands for ~2.1 s, then trots
+    cfg = BackendConfig()
+    cfg.camera.mode = "off"
+    standing = build_problem(rec, cfg)
+    walking = build_problem(rec.slice(int(rec.imu.t_ns[0]) + 3_000_000_000), cfg)
+    hint = "does not start with 0.5 s at rest"
+    assert not any(hint in w for w in standing.warnings), f"rest missed: {standing.warnings}"
+    assert any(hint in w for w in walking.warnings), f"no rest warning: {walking.warnings}"
