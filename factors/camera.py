@@ -53,6 +53,14 @@ def camera_to_base_covariance(cov_c: ArrayLike, T_b_c: ArrayLike) -> F64:
     return np.asarray(A @ np.asarray(cov_c, dtype=float) @ A.T)
 
 
+def _base_noise(
+    cov_c: ArrayLike, Tbc: NDArray[np.float64], kernel: Kernel, k: float
+) -> gtsam.noiseModel.Base:
+    """The camera-frame covariance (6, 6) [rot, trans] moved to the base, as a noise model with
+    the optional robust kernel."""
+    return with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
+
+
 def camera_between_factor(
     key_i: int,
     key_j: int,
@@ -69,7 +77,7 @@ def camera_between_factor(
     Z_c = np.linalg.inv(np.asarray(T_oc_i, dtype=float)) @ np.asarray(T_oc_j, dtype=float)
     Tbc = np.asarray(T_b_c, dtype=float)
     Z_b = Tbc @ Z_c @ np.linalg.inv(Tbc)
-    noise = with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
+    noise = _base_noise(cov_c, Tbc, kernel, k)
     return gtsam.BetweenFactorPose3(key_i, key_j, _pose(Z_b), noise)
 
 
@@ -87,7 +95,7 @@ def camera_absolute_factor(
     covariance in its own frame, order [rot, trans]."""
     Tbc = np.asarray(T_b_c, dtype=float)
     Z = np.asarray(T_w_o, dtype=float) @ np.asarray(T_oc, dtype=float) @ np.linalg.inv(Tbc)
-    noise = with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
+    noise = _base_noise(cov_c, Tbc, kernel, k)
     return gtsam.PriorFactorPose3(key, _pose(Z), noise)
 
 
@@ -106,5 +114,5 @@ def camera_anchor_factor(
     [rot, trans]; with O fixed this is :func:`camera_absolute_factor` with T_w_o = O."""
     Tbc = np.asarray(T_b_c, dtype=float)
     Z = np.asarray(T_oc, dtype=float) @ np.linalg.inv(Tbc)
-    noise = with_kernel(gaussian_noise(camera_to_base_covariance(cov_c, Tbc)), kernel, k)
+    noise = _base_noise(cov_c, Tbc, kernel, k)
     return gtsam.BetweenFactorPose3(anchor_key, pose_key, _pose(Z), noise)
