@@ -311,7 +311,8 @@ def build_problem(
                 warnings.append(
                     f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
                     f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
-                    "bridged with weak constant-velocity priors"
+                    "bridged with weak priors on "
+                    + ("the legs' displacement" if legs_gap is not None else "constant velocity")
                 )
             else:
                 pim = preintegrate(params, imu, i0, i1, prior_bias)

@@ -134,6 +134,8 @@ def test_imu_gap_completes_bounded_and_inflates_covariance(
     assert ratio.max() < 1.5, f"covariance still {ratio.max():.2f}x inflated 0.5 s after the gap"
 
     if length >= 1.0:
+        # The legs kept measuring through the gap: the smoother bridges it with their motion.
+        assert_completes(res, out, "bridged with weak priors on the legs' displacement")
         t0 = int(rec.imu.t_ns[0])
         for name in ("filter", "isam2"):
             got = run_drift(out, name, 8.0, 9.0 + length, t0)
