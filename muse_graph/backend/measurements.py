@@ -142,8 +142,8 @@ def leg_velocity_at(
                 cov[k] = c_all[sl][ok].mean(axis=0) / m
         return LegMeasurements(v, cov, slipping, n)
 
-    j_all = _nearest_index(transport.t_ns, t)
-    j_kf = _nearest_index(transport.t_ns, np.asarray(t_kf_ns, dtype=np.int64))
+    j_all = nearest_index(transport.t_ns, t)
+    j_kf = nearest_index(transport.t_ns, np.asarray(t_kf_ns, dtype=np.int64))
     # World velocity at the first sample implied by each sample, v_w,i − A_w(t_i).
     w_all = np.einsum("nij,nj->ni", transport.R_wb[j_all], np.where(ok_all[:, None], v_all, 0))
     w_all -= transport.A_w[j_all]
@@ -209,7 +209,8 @@ def scatter_factor(cells: list[tuple[NDArray[np.intp], F64, F64]], L_all: F64, s
     return np.asarray(np.einsum("c,cij->ij", wts, S[keep]) / wts.sum())
 
 
-def _nearest_index(t: I64, t_query: I64) -> NDArray[np.intp]:
+def nearest_index(t: I64, t_query: I64) -> NDArray[np.intp]:
+    """Index into the sorted times t (N,) of the sample nearest each of t_query (M,), ns."""
     if t.size == 1:
         return np.zeros(t_query.size, dtype=np.intp)
     hi = np.clip(np.searchsorted(t, t_query), 1, t.size - 1)

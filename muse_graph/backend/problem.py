@@ -40,6 +40,7 @@ from muse_graph.backend.measurements import (
     LegOdometry,
     camera_at,
     leg_velocity_at,
+    nearest_index,
     velocity_transport,
 )
 from muse_graph.backend.rest import rest_gyro_bias
@@ -135,11 +136,6 @@ def _resolve(T: Any, robot: Any, what: str) -> F64:
     return np.asarray(T, dtype=float).reshape(4, 4)
 
 
-def _nearest(t: I64, t_query: I64) -> NDArray[np.intp]:
-    hi = np.clip(np.searchsorted(t, t_query), 1, t.size - 1)
-    return np.where(t_query - t[hi - 1] <= t[hi] - t_query, hi - 1, hi)
-
-
 def _nav(R: F64, p: F64, v: F64) -> gtsam.NavState:
     return gtsam.NavState(gtsam.Rot3(R), np.asarray(p, float), np.asarray(v, float))
 
@@ -150,7 +146,7 @@ def _prior_state(
     """Mean of the first keyframe's state and gyro bias (3,) rad/s."""
     t0 = imu.t_ns[:1]
     if source == "frontend" and hasattr(front, "quat"):
-        i = int(_nearest(front.t_ns, t0)[0])
+        i = int(nearest_index(front.t_ns, t0)[0])
         gb = np.asarray(getattr(front, "gyro_bias", np.zeros((i + 1, 3)))[i], float)
         R = quat_to_rot(front.quat[i])
         return _nav(R, front.position[i], front.velocity[i]), gb
@@ -217,7 +213,7 @@ def build_problem(
 
     contact = None
     if cfg.keyframes_at_contact and front is not None:
-        contact = np.asarray(front.contact)[_nearest(front.t_ns, imu.t_ns)]
+        contact = np.asarray(front.contact)[nearest_index(front.t_ns, imu.t_ns)]
     kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, gap_s=cfg.imu.gap_s)
     kf_t = imu.t_ns[kf]
     gap_starts = set(imu_gaps(imu.t_ns, cfg.imu.gap_s).tolist())
@@ -251,14 +247,14 @@ def build_problem(
         warnings.append("no front-end result: initial values from pim.predict")
     if use_front_init:
         assert front is not None
-        fi = _nearest(front.t_ns, kf_t)
+        fi = nearest_index(front.t_ns, kf_t)
         f_gb = getattr(front, "gyro_bias", None)
 
     legs = None
     if cfg.leg.enabled and front is not None:
         transport = None
         if cfg.leg.transport and hasattr(front, "quat"):
-            R_wb = quat_to_rot(np.asarray(front.quat)[_nearest(front.t_ns, imu.t_ns)])
+            R_wb = quat_to_rot(np.asarray(front.quat)[nearest_index(front.t_ns, imu.t_ns)])
             transport = velocity_transport(imu.t_ns, imu.acc, R_wb, rec.meta.gravity, cfg.imu.gap_s)
         window = cfg.leg.window_s
         if window is None and transport is None:
@@ -470,7 +466,7 @@ def _front_turn(front: Any, t_ns: I64) -> gtsam.Rot3 | None:
     """The front end's rotation from t_ns[0] to t_ns[1] (base at t0 to base at t1), if any."""
     if front is None or not hasattr(front, "quat"):
         return None
-    a, b = _nearest(front.t_ns, t_ns)
+    a, b = nearest_index(front.t_ns, t_ns)
     R = quat_to_rot(np.asarray(front.quat)[[a, b]])
     return gtsam.Rot3(R[0].T @ R[1])
 
