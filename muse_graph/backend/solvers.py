@@ -20,7 +20,7 @@ from gtsam.symbol_shorthand import B, V, X
 from numpy.typing import NDArray
 
 from muse_graph.backend.errors import SmootherError
-from muse_graph.backend.problem import Problem, predict_state
+from muse_graph.backend.problem import Problem, Step, predict_state
 from muse_graph.backend.result import (
     KeyframeStates,
     SmootherResult,
@@ -154,6 +154,15 @@ def _guarded_update(
     raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from last_err
 
 
+def _insert_anchors(values: gtsam.Values, step: Step) -> None:
+    """Copy the step's other new values (a camera anchor, Pose3) into ``values``: they keep
+    their initial value, while X, V and B come from the prediction."""
+    new_keys = step.values.keys()  # gtsam.Values is not iterable
+    for key in new_keys:
+        if not values.exists(key):
+            values.insert(key, step.values.atPose3(key))
+
+
 def _init_values(
     problem: Problem, cfg: BackendConfig, k: int, est: gtsam.Values | None
 ) -> gtsam.Values:
@@ -168,10 +177,7 @@ def _init_values(
     v.insert(X(k), pred.pose())
     v.insert(V(k), pred.velocity())
     v.insert(B(k), bias)
-    new_keys = step.values.keys()
-    for key in new_keys:
-        if not v.exists(key):  # a new camera anchor keeps its initial value
-            v.insert(key, step.values.atPose3(key))
+    _insert_anchors(v, step)
     return v
 
 
@@ -343,10 +349,7 @@ def _imu_chain(problem: Problem) -> gtsam.Values:
         out.insert(X(step.k), nav.pose())
         out.insert(V(step.k), nav.velocity())
         out.insert(B(step.k), bias)
-        new_keys = step.values.keys()
-        for key in new_keys:
-            if not out.exists(key):  # a camera anchor keeps its initial value
-                out.insert(key, step.values.atPose3(key))
+        _insert_anchors(out, step)
     return out
 
 
