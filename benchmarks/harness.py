@@ -150,8 +150,16 @@ def run_smoother_output(
     return run_smoother(rec, front, robot, cfg.backend, solver=solver)
 
 
-def run_peer(peer: Peer, rec: Recording, robot: Any, fr: FilterResult, use_slip: bool) -> Any:
-    """One GTSAM legged peer on the filter's contact flags (and slip flags when ``use_slip``)."""
+def run_peer(
+    peer: Peer,
+    rec: Recording,
+    robot: Any,
+    fr: FilterResult,
+    use_slip: bool,
+    params: dict[str, Any] | None = None,
+) -> Any:
+    """One GTSAM legged peer on the filter's contact flags (and slip flags when ``use_slip``);
+    ``params``: further LeggedPeerConfig settings."""
     from muse_graph.peers import run_gtsam_legged
 
     return run_gtsam_legged(
@@ -162,6 +170,7 @@ def run_peer(peer: Peer, rec: Recording, robot: Any, fr: FilterResult, use_slip:
         contact_legs=fr.legs,
         slip=fr.slip if use_slip else None,
         rest_bias_s=peer.rest_bias_s,
+        **(params or {}),
     )
 
 
@@ -171,6 +180,7 @@ def run_variant(
     cfg: Config,
     peers: Sequence[Peer] = PEERS,
     solvers: Sequence[str] = SOLVERS,
+    peer_params: dict[str, Any] | None = None,
 ) -> Outcome:
     """Every estimator of the variant on ``rec``; a failing estimator is recorded, not raised."""
     robot, rec = resolve_robot(cfg, rec)
@@ -202,7 +212,7 @@ def run_variant(
             out.warnings.extend(w for w in res.warnings if w not in out.warnings)
     for peer in peers:
         try:
-            res = run_peer(peer, rec, robot, fr, use_slip=v.slip)
+            res = run_peer(peer, rec, robot, fr, use_slip=v.slip, params=peer_params)
         except (RuntimeError, MuseGraphError) as exc:
             out.failures[peer.name] = _one_line(exc)
             continue
