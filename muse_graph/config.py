@@ -256,7 +256,7 @@ class SlipConfig(StrictModel):
         0.07,
         gt=0,
         description="horizontal foot speed in world above which a stance foot slips, m/s "
-        "(DESIGN's reference 0.15 misses a quarter of slow slips; see BENCHMARKS.md)",
+        "(why 0.07: BENCHMARKS.md §D.1)",
     )
     n_debounce: int = Field(
         2, ge=1, description="consecutive samples above v_slip before a leg is flagged"
@@ -431,8 +431,8 @@ class BackendImuConfig(StrictModel):
         3e-4,
         gt=0,
         description="preintegration position-integration noise, m/s/√Hz: a position random walk "
-        "(1e-3 gave 7.7 mm per axis over 60 s and stairs NEES 2.5; much smaller values make "
-        "long IMU-only stretches numerically indeterminate)",
+        "(much smaller values make long IMU-only stretches numerically indeterminate; why 3e-4: "
+        "BENCHMARKS.md §D.2)",
     )
     gap_s: float = Field(
         0.05, gt=0, description="an IMU interval longer than this is a gap bridged by weak priors"
@@ -456,7 +456,7 @@ class BackendPriorConfig(StrictModel):
         gt=0,
         description="gyro bias prior sigma, rad/s. Legs + IMU barely observe the z bias on a "
         "steady trot (it trades against a lateral acc bias), so this prior is what holds it "
-        "without the camera; 0.005 helps 60-s rocks but pulls short logs' bias toward 0",
+        "without the camera (why 0.01: BENCHMARKS.md §D.3)",
     )
     gyro_bias_from_rest: bool = Field(
         True,
@@ -521,15 +521,14 @@ class BackendLegConfig(StrictModel):
     )
     kernel: Literal["none", "huber", "cauchy"] = Field(
         "cauchy",
-        description="robust kernel; cauchy discounts slips the front end missed (60-s "
-        "rocks_slippery_trot batch ATE 0.05 m vs 0.16 m with huber)",
+        description="robust kernel; cauchy discounts slips the front end missed "
+        "(BENCHMARKS.md §D.4)",
     )
     kernel_param: float = Field(
         3.0,
         gt=0,
         description="robust kernel width, sigmas of the whole 3-D error (its squared norm "
-        "averages 3 for an inlier; width 1 gave inliers a weight of ~0.25, so marginals 4x too "
-        "wide)",
+        "averages 3 for an inlier; why 3: BENCHMARKS.md §D.5)",
     )
 
 
@@ -581,9 +580,8 @@ class BackendIsam2Config(StrictModel):
     relinearize_threshold: float = Field(
         1e-3,
         gt=0,
-        description="relinearize variables whose delta exceeds this (0.01 left the final "
-        "estimate short of the batch optimum along the weakly observed yaw / gyro-bias-z "
-        "direction: 60-s rocks graph cost 4067 vs 4053, ATE off by up to 40%)",
+        description="relinearize variables whose delta exceeds this (larger values leave the "
+        "final estimate short of the batch optimum; why 1e-3: BENCHMARKS.md §D.6)",
     )
     relinearize_skip: int = Field(
         10, ge=1, description="check relinearization every N updates (1: every update, slower)"
@@ -617,7 +615,7 @@ class BackendConfig(StrictModel):
         "qr",
         description="linear solver of the fixed-lag smoother: qr, because the unobservable "
         "absolute position and yaw grow weaker against the stiff IMU chain until Cholesky fails "
-        "(long_trot: at 526 s, window condition number ~1e14); cholesky is ~2x faster",
+        "on long logs; cholesky is faster (BENCHMARKS.md §D.7)",
     )
     fixed_lag_relinearize_skip: int = Field(
         1,
@@ -625,7 +623,7 @@ class BackendConfig(StrictModel):
         description="the fixed-lag smoother checks relinearization every N updates: 1, because "
         "a keyframe leaving the window is marginalized at its current linearization point, and "
         "with iSAM2's skip of 10 stale points let the weak absolute yaw and position wander "
-        "(long_trot 10 min: ATE 10.8 m with skip 10, 0.98 m with 1; filter 0.78 m)",
+        "(BENCHMARKS.md §D.8)",
     )
     batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
     covariances: bool = Field(True, description="compute keyframe marginal covariances")
