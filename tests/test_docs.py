@@ -28,6 +28,8 @@ LOCAL_REF = re.compile(rf"(?<!\.md )§({NUM})(?:\s*[–-]\s*({NUM}))?")
 BENCH_HEADING = re.compile(r"^#{1,6}\s+(D\.\d+)\s", re.M)
 BENCH_REF = re.compile(r"BENCHMARKS\.md §(D\.\d+)")
 OLD_NAME = "DE" + "SIGN"  # spelled apart so that this file does not match itself
+# The lead sets this to True once apply-design-refs.py has replaced the old references (issue 14).
+OLD_REFS_REPLACED = False
 
 
 def _text_files() -> Iterator[Path]:
@@ -96,8 +98,9 @@ def test_benchmarks_references_exist() -> None:
     assert not bad, "references to missing BENCHMARKS.md sections:\n" + "\n".join(bad)
 
 
-@pytest.mark.skip(reason="enable once apply-design-refs.py has replaced the old references")
 def test_the_old_design_is_not_cited_outside_docs() -> None:
+    if not OLD_REFS_REPLACED:
+        pytest.skip("waits for apply-design-refs.py to replace the old references at merge")
     me = Path(__file__).resolve()
     left = [
         f"{_rel(p)}:{i}: {line.strip()}"
