@@ -26,7 +26,7 @@ HEADING = re.compile(rf"^#{{1,6}}\s+({NUM})\.?\s", re.M)
 DOC_REF = re.compile(rf"docs/([\w-]+\.md)(?:\s+§({NUM})(?:\s*[–-]\s*({NUM}))?)?")
 LOCAL_REF = re.compile(rf"(?<!\.md )§({NUM})(?:\s*[–-]\s*({NUM}))?")
 BENCH_HEADING = re.compile(r"^#{1,6}\s+(D\.\d+)\s", re.M)
-BENCH_REF = re.compile(r"BENCHMARKS\.md §(D\.\d+)")
+BENCH_REF = re.compile(r"BENCHMARKS\.md ((?:§D\.\d+(?:, )?)+)")  # one or a list: §D.4, §D.5
 OLD_NAME = "DE" + "SIGN"  # spelled apart so that this file does not match itself
 # The lead sets this to True once apply-design-refs.py has replaced the old references (issue 14).
 OLD_REFS_REPLACED = False
@@ -92,7 +92,12 @@ def test_bare_section_references_inside_a_page_exist() -> None:
 
 def test_benchmarks_references_exist() -> None:
     have = set(BENCH_HEADING.findall((ROOT / "BENCHMARKS.md").read_text(encoding="utf-8")))
-    refs = [(p, r) for p in _text_files() for r in BENCH_REF.findall(p.read_text("utf-8"))]
+    refs = [
+        (p, r)
+        for p in _text_files()
+        for group in BENCH_REF.findall(p.read_text("utf-8"))
+        for r in re.findall(r"D\.\d+", group)
+    ]
     assert refs, "config descriptions should cite BENCHMARKS.md §D.<n> for their figures"
     bad = [f"{_rel(p)}: BENCHMARKS.md §{r}" for p, r in refs if r not in have]
     assert not bad, "references to missing BENCHMARKS.md sections:\n" + "\n".join(bad)
