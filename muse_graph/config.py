@@ -157,7 +157,7 @@ class RobotConfig(StrictModel):
     )
 
 
-ESTIMATORS = ("camera", "filter", "isam2", "isam2_online", "batch", "fixed_lag")
+ESTIMATORS = ("camera", "camera_smoothed", "filter", "isam2", "isam2_online", "batch", "fixed_lag")
 
 
 def _known_estimators(names: list[str], what: str) -> list[str]:
@@ -188,6 +188,18 @@ class EvaluationConfig(StrictModel):
     @classmethod
     def _check_estimators(cls, v: list[str] | None) -> list[str] | None:
         return None if v is None else _known_estimators(v, "evaluation estimator")
+
+
+class BaselinesConfig(StrictModel):
+    """Settings of the single-sensor baselines (``camera``, ``camera_smoothed``)."""
+
+    camera_smoothed_window_s: float = Field(
+        0.2,
+        gt=0,
+        description="camera_smoothed: length of the centred moving average of the camera pose "
+        "(rotations by the chordal mean), s. NON-CAUSAL: each pose uses camera samples up to "
+        "half the window ahead; the window shrinks symmetrically at the ends of the log",
+    )
 
 
 class OutputsConfig(StrictModel):
@@ -658,6 +670,9 @@ class Config(StrictModel):
         default_factory=EvaluationConfig, description="metrics settings"
     )
     outputs: OutputsConfig = Field(default_factory=OutputsConfig, description="results folder")
+    baselines: BaselinesConfig = Field(
+        default_factory=BaselinesConfig, description="single-sensor baselines"
+    )
     frontend: FrontendConfig = Field(
         default_factory=FrontendConfig, description="MUSE filter front end"
     )

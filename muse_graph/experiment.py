@@ -21,6 +21,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from muse_graph.baselines import camera_smoothed_trajectory
 from muse_graph.config import ESTIMATORS, Config, load_config
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.evaluation import score, settings
@@ -232,6 +233,12 @@ def run_estimators(
             t0 = time.perf_counter()
             traj = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c))
             runs["camera"] = EstimatorRun("camera", traj, time.perf_counter() - t0)
+    if "camera_smoothed" in wanted and rec.camera is not None and len(rec.camera) >= 2:
+        t0 = time.perf_counter()
+        traj = camera_smoothed_trajectory(rec, cfg.baselines.camera_smoothed_window_s)
+        runs["camera_smoothed"] = EstimatorRun("camera_smoothed", traj, time.perf_counter() - t0)
+    elif "camera_smoothed" in wanted:
+        warnings.append("camera_smoothed estimator skipped: the recording has no camera stream")
     fr: FilterResult | None = None
     smoothers = [n for n in wanted if n in SMOOTHER_NAMES]
     if "filter" in wanted or smoothers:

@@ -38,6 +38,7 @@ PAPER_RC: dict[str, Any] = {
 ESTIMATOR_STYLE: dict[str, tuple[str, str, str]] = {
     "groundtruth": ("ground truth", "black", "-"),
     "camera": ("camera (T265)", "tab:orange", "-"),
+    "camera_smoothed": ("camera, smoothed", "tab:orange", ":"),
     "filter": ("MUSE filter", "tab:blue", "-"),
     "isam2": ("iSAM2", "tab:green", "--"),
     "isam2_online": ("iSAM2 online", "tab:olive", ":"),
