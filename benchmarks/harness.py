@@ -10,21 +10,24 @@ from __future__ import annotations
 
 import os
 import subprocess
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from muse_graph.config import Config, load_config
-from muse_graph.errors import MuseGraphError
+from muse_graph.config import PEER_KINDS, Config, PeersConfig, config_from_dict, load_config
 from muse_graph.evaluation import score
-from muse_graph.experiment import resolve_robot
 from muse_graph.frontend import FilterPipeline, FilterResult
 from muse_graph.metrics import Trajectory
 from muse_graph.recording import Recording
+from muse_graph.runner import (
+    SMOOTHER_NAMES,
+    peer_result,
+    resolve_robot,
+    run_estimators,
+    smoother_results,
+    solvers_of,
+)
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -35,11 +38,18 @@ SOLVERS = ("isam2", "batch", "fixed_lag")
 @dataclass(frozen=True)
 class Peer:
     """A GTSAM legged peer row: ``kind`` for run_gtsam_legged, and whether the constant IMU
-    bias of the initial standstill is removed (rest_bias_s 1 s) or not (0: as GTSAM ships)."""
+    bias of the initial standstill is removed (rest_bias_s 1 s) or not (0: as GTSAM ships).
+    The ``_nobias`` rows are harness-only: the runner's estimator of the same kind with
+    ``peers.rest_bias_s=0``."""
 
     name: str
     kind: str
     rest_bias_s: float
+
+    @property
+    def estimator(self) -> str:
+        """The runner's estimator name of this kind (gtsam_ekf, ...)."""
+        return next(n for n, k in PEER_KINDS.items() if k == self.kind)
 
 
 PEERS = (
@@ -144,10 +154,7 @@ def run_smoother_output(
     cfg: Config, rec: Recording, robot: Any, fr: FilterResult, solver: str
 ) -> dict[str, Any]:
     """The back end's results of one solver (isam2 gives isam2 and isam2_online)."""
-    from muse_graph.backend import run_smoother
-
-    front: Any = fr  # the back end's LegOdometry protocol only reads FilterResult fields
-    return run_smoother(rec, front, robot, cfg.backend, solver=solver)
+    return smoother_results(rec, cfg, fr, solver)
 
 
 def run_peer(
@@ -159,19 +166,16 @@ def run_peer(
     params: dict[str, Any] | None = None,
 ) -> Any:
     """One GTSAM legged peer on the filter's contact flags (and slip flags when ``use_slip``);
-    ``params``: further LeggedPeerConfig settings."""
-    from muse_graph.peers import run_gtsam_legged
+    ``params``: further ``peers:`` settings."""
+    settings = PeersConfig(**{**(params or {}), "rest_bias_s": peer.rest_bias_s})
+    return peer_result(rec, robot, fr, peer.estimator, settings, use_slip)
 
-    return run_gtsam_legged(
-        rec,
-        robot,
-        fr.contact,
-        peer.kind,  # type: ignore[arg-type]
-        contact_legs=fr.legs,
-        slip=fr.slip if use_slip else None,
-        rest_bias_s=peer.rest_bias_s,
-        **(params or {}),
-    )
+
+def _with_peers(cfg: Config, settings: dict[str, Any]) -> Config:
+    """``cfg`` with its ``peers:`` section updated by ``settings`` (validated)."""
+    d = cfg.model_dump(mode="json")
+    d["peers"].update(settings)
+    return config_from_dict(d)
 
 
 def run_variant(
@@ -182,42 +186,32 @@ def run_variant(
     solvers: Sequence[str] = SOLVERS,
     peer_params: dict[str, Any] | None = None,
 ) -> Outcome:
-    """Every estimator of the variant on ``rec``; a failing estimator is recorded, not raised."""
+    """Every estimator of the variant on ``rec`` through the runner; a failing estimator is
+    recorded, not raised. ``peer_params``: ``peers:`` settings for every peer row."""
     robot, rec = resolve_robot(cfg, rec)
     out = Outcome()
-    if v.camera and rec.camera is not None and len(rec.camera) > 1:
-        t = time.perf_counter()
-        out.trajectories["camera"] = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c))
-        out.runtime_s["camera"] = time.perf_counter() - t
-    fr = run_filter(cfg, rec, robot)
-    out.filter = fr
-    out.warnings.extend(fr.warnings)
-    out.trajectories["filter"] = Trajectory(
-        fr.t_ns, fr.position, fr.quat, fr.velocity, fr.cov_p, name="filter"
-    )
-    out.runtime_s["filter"] = fr.runtime_s
-    for solver in solvers:
-        try:
-            results = run_smoother_output(cfg, rec, robot, fr, solver)
-        except (RuntimeError, MuseGraphError) as exc:  # a failure is a table entry, not a crash
-            names = ("isam2", "isam2_online") if solver == "isam2" else (solver,)
-            for n in names:
-                out.failures[n] = _one_line(exc)
-            continue
-        for name, res in results.items():
-            out.trajectories[name] = res.to_trajectory()
-            if res.keyframes.cov_pose is not None:
-                out.keyframes[name] = res.to_trajectory(keyframes_only=True)
-            out.runtime_s[name] = res.runtime_s
-            out.warnings.extend(w for w in res.warnings if w not in out.warnings)
+    smoothers = [n for n in SMOOTHER_NAMES if solvers_of([n])[0] in solvers]
+    ours = [*(["camera"] if v.camera else []), "filter", *smoothers]
+    est = run_estimators(rec, cfg, ours, robot=robot, keep_going=True)
+    out.filter = est.filter
+    runs, failures, warnings = dict(est.runs), dict(est.failures), list(est.warnings)
     for peer in peers:
-        try:
-            res = run_peer(peer, rec, robot, fr, use_slip=v.slip, params=peer_params)
-        except (RuntimeError, MuseGraphError) as exc:
-            out.failures[peer.name] = _one_line(exc)
-            continue
-        out.trajectories[peer.name] = res.to_trajectory()
-        out.runtime_s[peer.name] = res.runtime_s
+        pc = _with_peers(cfg, {**(peer_params or {}), "rest_bias_s": peer.rest_bias_s})
+        got = run_estimators(
+            rec, pc, [peer.estimator], robot=robot, front=est.filter, keep_going=True
+        )
+        if peer.estimator in got.runs:
+            runs[peer.name] = got.runs[peer.estimator]
+        if peer.estimator in got.failures:
+            failures[peer.name] = got.failures[peer.estimator]
+        warnings.extend(w for w in got.warnings if w not in warnings)
+    for name, run in runs.items():
+        out.trajectories[name] = run.trajectory
+        out.runtime_s[name] = run.runtime_s
+        if run.keyframes is not None:
+            out.keyframes[name] = run.keyframes
+    out.failures.update(failures)
+    out.warnings.extend(warnings)
     return out
 
 
@@ -252,8 +246,3 @@ def commit_label() -> str:
     except (OSError, subprocess.CalledProcessError):
         return "unknown"
     return f"{head} + uncommitted changes" if dirty else head
-
-
-def _one_line(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return f"{type(exc).__name__}: {text[0] if text else ''}"[:200]

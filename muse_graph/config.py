@@ -157,7 +157,15 @@ class RobotConfig(StrictModel):
     )
 
 
-ESTIMATORS = ("camera", "filter", "isam2", "isam2_online", "batch", "fixed_lag")
+PeerKind = Literal["ekf", "iekf", "fixed_lag", "combined_fixed_lag"]
+# The GTSAM legged peers by estimator name -> ``kind`` of muse_graph.peers.run_gtsam_legged.
+PEER_KINDS: dict[str, PeerKind] = {
+    "gtsam_ekf": "ekf",
+    "gtsam_iekf": "iekf",
+    "gtsam_fixed_lag": "fixed_lag",
+    "gtsam_combined_fixed_lag": "combined_fixed_lag",
+}
+ESTIMATORS = ("camera", "filter", "isam2", "isam2_online", "batch", "fixed_lag", *PEER_KINDS)
 
 
 def _known_estimators(names: list[str], what: str) -> list[str]:
@@ -645,6 +653,59 @@ class BackendConfig(StrictModel):
     )
 
 
+class PeersConfig(StrictModel):
+    """The GTSAM 4.3 legged peers (``gtsam_ekf``, ``gtsam_iekf``, ``gtsam_fixed_lag``,
+    ``gtsam_combined_fixed_lag``), run on the MUSE filter's contact flags (and its slip flags
+    when ``frontend.slip.enabled``).
+
+    Noise values left at None are read from the recording's meta (the densities the simulator
+    used); without them GTSAM's example values apply. Values below a small floor are raised to
+    it so the filters keep a non-singular process noise on noise-free data.
+    """
+
+    contact_period_s: float | None = Field(
+        None,
+        ge=0,
+        description="longest gap between contact events, s (0: every IMU sample); events are "
+        "also sent at every stance change. Default: every sample for ekf/iekf, 0.1 s (the rate "
+        "of GTSAM's example data) for the smoothers, which add a state per event",
+    )
+    rest_bias_s: float = Field(
+        1.0,
+        ge=0,
+        description="estimate a constant IMU bias from this initial standstill, s (0: off; "
+        "skipped with a warning when the robot moves). The peers never estimate bias otherwise",
+    )
+    lag_s: float = Field(1.0, gt=0, description="fixed-lag smoothers: window length, s")
+    gyro_noise_density: float | None = Field(None, gt=0, description="rad/s/√Hz")
+    acc_noise_density: float | None = Field(None, gt=0, description="m/s²/√Hz")
+    gyro_bias_rw: float | None = Field(None, gt=0, description="combined smoother, rad/s²/√Hz")
+    acc_bias_rw: float | None = Field(None, gt=0, description="combined smoother, m/s³/√Hz")
+    integration_sigma: float = Field(
+        1e-3, gt=0, description="preintegration position noise, m/√s (GTSAM example value)"
+    )
+    contact_sigma: tuple[float, float, float] = Field(
+        (0.03, 0.03, 0.02), description="foot-position measurement noise x, y, z, m (example)"
+    )
+    foothold_process_sigma: float = Field(
+        1e-4, gt=0, description="random walk of a stance foot in world, m/√s (example)"
+    )
+    foothold_init_sigma: float = Field(
+        0.5, gt=0, description="prior sigma of a new foothold, m (example)"
+    )
+    terrain_height: float | None = Field(
+        None, description="if set, a height prior on every stance foot at this world z, m"
+    )
+    height_prior_sigma: float = Field(0.02, gt=0, description="sigma of that height prior, m")
+    robust_contact: bool = Field(False, description="Huber kernel on contact factors (graphs)")
+    huber_k: float = Field(2.0, gt=0, description="Huber threshold, in sigmas")
+    init_sigma_rot: float = Field(1e-3, gt=0, description="initial attitude sigma, rad")
+    init_sigma_pos: float = Field(1e-3, gt=0, description="initial position sigma, m")
+    init_sigma_vel: float = Field(1e-2, gt=0, description="initial velocity sigma, m/s")
+    f_enter: float = Field(30.0, gt=0, description="default contact: enter stance above, N")
+    f_leave: float = Field(15.0, ge=0, description="default contact: leave stance below, N")
+
+
 class Config(StrictModel):
     """A whole experiment config."""
 
@@ -664,6 +725,7 @@ class Config(StrictModel):
     backend: BackendConfig = Field(
         default_factory=BackendConfig, description="GTSAM smoother back end"
     )
+    peers: PeersConfig = Field(default_factory=PeersConfig, description="GTSAM legged peers")
 
     @field_validator("estimators")
     @classmethod

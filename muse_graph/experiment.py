@@ -8,24 +8,21 @@ owns the loop, the timing, the evaluation and the output (as KISS-ICP's pipeline
 
 from __future__ import annotations
 
-import dataclasses
-import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
-import numpy as np
 from rich.console import Console
 from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from muse_graph.config import ESTIMATORS, Config, load_config
+from muse_graph.config import PEER_KINDS, Config, load_config
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.evaluation import score, settings
 from muse_graph.metrics import Trajectory
-from muse_graph.recording import Meta, Recording, transform_from_yaml, transform_to_yaml
+from muse_graph.recording import Meta, Recording, transform_to_yaml
 from muse_graph.results import (
     atomic_run_dir,
     check_out_dir,
@@ -34,31 +31,23 @@ from muse_graph.results import (
     write_config,
     write_metrics,
 )
+from muse_graph.runner import (
+    EstimatorRun,
+    needs_filter,
+    resolve_robot,
+    run_estimators,
+    solvers_of,
+)
 from muse_graph.sanitize import InputPolicy, check_recording
 from muse_graph.tables import metrics_table, table_console
 
 if TYPE_CHECKING:
     from muse_graph.frontend import FilterResult
-    from muse_graph.robot import RobotModel
     from muse_graph.run_figures import ContactData
 
-SMOOTHER_NAMES = ("isam2", "isam2_online", "batch", "fixed_lag")
+__all__ = ["EstimatorRun", "RunResult", "load_input", "resolve_robot", "run_experiment"]
+
 NO_GT_WARNING = "no ground truth in the recording: no metrics were computed"
-
-
-@dataclass
-class EstimatorRun:
-    """One estimator's output: its trajectory (own world frame) and timing, s.
-
-    keyframes: a sparser trajectory that carries the covariances (the smoothers' keyframes with
-    their marginals), used for NEES and ±3σ bands when ``trajectory`` has none.
-    """
-
-    name: str
-    trajectory: Trajectory
-    runtime_s: float
-    compile_s: float = 0.0
-    keyframes: Trajectory | None = None
 
 
 @dataclass
@@ -139,31 +128,6 @@ def load_input(
     return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options)
 
 
-def resolve_robot(cfg: Config, rec: Recording) -> tuple[RobotModel, Recording]:
-    """Load the robot (config value, else meta.yaml) and put the resolved (4, 4) extrinsics and
-    the robot's name and legs into the recording's meta."""
-    from muse_graph.robot import load_robot
-
-    meta = rec.meta
-    name = cfg.robot.model or meta.robot
-    legs = cfg.robot.legs or (dict(meta.legs) if meta.legs else None)
-    base_dir = None if cfg.robot.model else meta.base_dir
-    robot = load_robot(name, legs=legs, base_dir=base_dir)
-
-    def extrinsic(value: Any, fallback: Any, what: str) -> Any:
-        t = fallback if value is None else transform_from_yaml(value, what)
-        return robot.resolve_transform(t)
-
-    new_meta = dataclasses.replace(
-        meta,
-        robot=name,
-        legs=legs or dict(meta.legs),
-        T_b_imu=extrinsic(cfg.robot.T_b_imu, meta.T_b_imu, "robot.T_b_imu"),
-        T_b_c=extrinsic(cfg.robot.T_b_c, meta.T_b_c, "robot.T_b_c"),
-    )
-    return robot, rec.replace(meta=new_meta)
-
-
 def resolved_config(cfg: Config, meta: Meta, data: Path | None) -> dict[str, Any]:
     """The config as run: every default explicit, --data and the robot from meta.yaml filled in."""
     d = cfg.model_dump(mode="json")
@@ -206,81 +170,6 @@ def _progress(enabled: bool, console: Console, total: int) -> Iterator[Callable[
 
         yield step
         bar.advance(task)
-
-
-def _filter_trajectory(fr: FilterResult) -> Trajectory:
-    """The filter estimate with its world-frame position covariance (N, 3, 3)."""
-    return Trajectory(fr.t_ns, fr.position, fr.quat, fr.velocity, fr.cov_p, name="filter")
-
-
-def run_estimators(
-    cfg: Config, rec: Recording, robot: RobotModel, step: Callable[[str], None]
-) -> tuple[dict[str, EstimatorRun], FilterResult | None, list[str]]:
-    """Run the configured estimators on ``rec``; returns (runs by name, filter result, warnings).
-
-    The smoothers need the front end's contact/slip decisions, so the filter runs whenever a
-    smoother is asked for, and is reported only when listed itself.
-    """
-    wanted = list(cfg.estimators)
-    runs: dict[str, EstimatorRun] = {}
-    warnings: list[str] = []
-    if "camera" in wanted:
-        step("camera baseline")
-        if rec.camera is None or len(rec.camera) < 2:
-            warnings.append("camera estimator skipped: the recording has no camera stream")
-        else:
-            t0 = time.perf_counter()
-            traj = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c))
-            runs["camera"] = EstimatorRun("camera", traj, time.perf_counter() - t0)
-    fr: FilterResult | None = None
-    smoothers = [n for n in wanted if n in SMOOTHER_NAMES]
-    if "filter" in wanted or smoothers:
-        from muse_graph.frontend import FilterPipeline
-
-        step("MUSE filter")
-        t0 = time.perf_counter()
-        fr = FilterPipeline(robot, cfg.frontend).run(rec)
-        wall = time.perf_counter() - t0
-        warnings.extend(fr.warnings)
-        if "filter" in wanted:
-            runtime = fr.runtime_s if fr.runtime_s > 0 else wall - fr.compile_s
-            runs["filter"] = EstimatorRun("filter", _filter_trajectory(fr), runtime, fr.compile_s)
-    if smoothers:
-        assert fr is not None
-        runs.update(_run_smoothers(cfg, rec, robot, fr, smoothers, step, warnings))
-    return {n: runs[n] for n in ESTIMATORS if n in runs}, fr, warnings
-
-
-def _run_smoothers(
-    cfg: Config,
-    rec: Recording,
-    robot: RobotModel,
-    fr: FilterResult,
-    names: Sequence[str],
-    step: Callable[[str], None],
-    warnings: list[str],
-) -> dict[str, EstimatorRun]:
-    """The GTSAM back end's outputs among ``names`` (isam2 and isam2_online share one run)."""
-    from muse_graph.backend import run_smoother
-
-    out: dict[str, EstimatorRun] = {}
-    solvers = list(dict.fromkeys("isam2" if n == "isam2_online" else n for n in names))
-    for solver in solvers:
-        step(f"smoother: {solver}")
-        # FilterResult is frozen; the back end's LegOdometry protocol only reads its fields.
-        front = cast(Any, fr)
-        results = run_smoother(rec, front, robot, cfg.backend, solver=solver)
-        for name, res in results.items():
-            if name not in names:
-                continue
-            warnings.extend(w for w in res.warnings if w not in warnings)
-            kf = (
-                res.to_trajectory(keyframes_only=True)
-                if res.keyframes.cov_pose is not None
-                else None
-            )
-            out[name] = EstimatorRun(name, res.to_trajectory(), res.runtime_s, keyframes=kf)
-    return out
 
 
 # ---- the run -----------------------------------------------------------------------------------
@@ -368,7 +257,8 @@ def run_experiment(
             rec = load_input(cfg, data, config_path.parent if config_path else None, input_notes)
         rec, check_notes = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
         robot, rec = resolve_robot(cfg, rec)
-        runs, fr, warnings = run_estimators(cfg, rec, robot, step)
+        est = run_estimators(rec, cfg, robot=robot, step=step)
+        runs, fr, warnings = est.runs, est.filter, est.warnings
         step("evaluating")
         per, aligned, bands, eval_warnings = evaluate(cfg, rec, runs)
         warnings = list(dict.fromkeys([*input_notes, *check_notes, *warnings, *eval_warnings]))
@@ -417,10 +307,10 @@ def run_experiment(
 
 def _n_stages(cfg: Config) -> int:
     """Progress stages: load, each estimator run, evaluate, write, figures."""
-    est = set(cfg.estimators)
-    solvers = {"isam2" if n == "isam2_online" else n for n in est & set(SMOOTHER_NAMES)}
-    runs_filter = "filter" in est or bool(solvers)
-    return 3 + int(cfg.outputs.figures) + int("camera" in est) + int(runs_filter) + len(solvers)
+    est = cfg.estimators
+    n_runs = int("camera" in est) + int(needs_filter(est)) + len(solvers_of(est))
+    n_runs += sum(n in PEER_KINDS for n in est)
+    return 3 + int(cfg.outputs.figures) + n_runs
 
 
 def _contact_data(fr: FilterResult | None, rec: Recording) -> ContactData | None:

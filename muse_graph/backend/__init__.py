@@ -1,6 +1,6 @@
 """GTSAM back end (DESIGN §5.6): keyframes, IMU/leg/camera factors, iSAM2, batch and fixed lag.
 
-``run_smoother(rec, cfg, front=..., outputs=("isam2", "batch"))`` returns one
+``run_smoother(rec, track, cfg, outputs=("isam2", "batch"))`` returns one
 :class:`SmootherResult` per output name (isam2, isam2_online, batch, fixed_lag).
 """
 

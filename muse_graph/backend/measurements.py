@@ -3,36 +3,18 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal, Protocol
+from typing import Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 from muse_graph.geometry import pose_to_matrix, quat_slerp
 from muse_graph.recording import CameraStream
+from muse_graph.track import FrontendTrack, nearest_index
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 BoolA = NDArray[np.bool_]
-
-
-class LegOdometry(Protocol):
-    """What the back end reads from the front end (``FilterResult`` provides it).
-
-    t_ns (N,) int64; leg_velocity_b (N, 3) base-frame m/s, NaN without stance;
-    leg_velocity_cov_b (N, 3, 3) (m/s)², slip-inflated; contact, slip (N, L) bool.
-    """
-
-    @property
-    def t_ns(self) -> I64: ...
-    @property
-    def leg_velocity_b(self) -> F64: ...
-    @property
-    def leg_velocity_cov_b(self) -> F64: ...
-    @property
-    def contact(self) -> BoolA: ...
-    @property
-    def slip(self) -> BoolA: ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,7 +78,7 @@ def _windows(t_kf_ns: I64, window_s: float | None) -> tuple[I64, I64]:
 
 
 def leg_velocity_at(
-    leg: LegOdometry,
+    leg: FrontendTrack,
     t_kf_ns: I64,
     window_s: float | None,
     slip_mode: Literal["inflated", "drop"] = "inflated",
@@ -116,7 +98,7 @@ def leg_velocity_at(
     where a stance leg slips are left out. With ``calibrate`` (needs ``transport``) each R1 is
     first rescaled by the factor :func:`scatter_factor` finds in the samples' own spread.
     """
-    t = np.asarray(leg.t_ns, dtype=np.int64)
+    t = leg.t_ns
     lo_t, hi_t = _windows(t_kf_ns, window_s)
     lo = np.searchsorted(t, lo_t, side="left")
     hi = np.searchsorted(t, hi_t, side="left")
@@ -207,14 +189,6 @@ def scatter_factor(cells: list[tuple[NDArray[np.intp], F64, F64]], L_all: F64, s
     keep = tr <= 4.0 * np.median(tr)
     wts = np.asarray(counts, dtype=float)[keep]
     return np.asarray(np.einsum("c,cij->ij", wts, S[keep]) / wts.sum())
-
-
-def nearest_index(t: I64, t_query: I64) -> NDArray[np.intp]:
-    """Index into the sorted times t (N,) of the sample nearest each of t_query (M,), ns."""
-    if t.size == 1:
-        return np.zeros(t_query.size, dtype=np.intp)
-    hi = np.clip(np.searchsorted(t, t_query), 1, t.size - 1)
-    return np.where(t_query - t[hi - 1] <= t[hi] - t_query, hi - 1, hi)
 
 
 @dataclass(frozen=True, eq=False)

@@ -4,15 +4,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from typing import Any
 
 from muse_graph.backend.errors import SmootherError
-from muse_graph.backend.measurements import LegOdometry
 from muse_graph.backend.problem import build_problem
 from muse_graph.backend.result import OUTPUT_NAMES, SmootherResult
 from muse_graph.backend.solvers import solve_batch, solve_fixed_lag, solve_isam2
 from muse_graph.config import BackendConfig
 from muse_graph.recording import Recording
+from muse_graph.track import FrontendTrack
 
 SOLVER_OUTPUTS = {
     "isam2": ("isam2", "isam2_online"),
@@ -23,8 +22,7 @@ SOLVER_OUTPUTS = {
 
 def run_smoother(
     rec: Recording,
-    front: LegOdometry | None = None,
-    robot: Any = None,
+    track: FrontendTrack | None = None,
     cfg: BackendConfig | None = None,
     *,
     solver: str | None = None,
@@ -32,10 +30,10 @@ def run_smoother(
 ) -> dict[str, SmootherResult]:
     """Smooth one Recording with the same contact/slip decisions as the front end.
 
-    rec: the recording (IMU required; camera used when present and enabled).
-    front: the front end's ``FilterResult`` (leg velocities, slip flags, initial values);
-    without it the graph has IMU and camera factors only.
-    robot: a RobotModel, needed only when the meta's transforms are URDF frame names.
+    rec: the recording (IMU required; camera used when present and enabled), its meta's
+    transforms (4, 4) (the robot resolved).
+    track: the front end's track (``FilterResult.track()``: leg velocities, contact and slip
+    flags, initial values); without it the graph has IMU and camera factors only.
     cfg: backend settings (defaults when None).
     solver: isam2 (gives isam2 and isam2_online), batch or fixed_lag; or
     outputs: any of isam2, isam2_online, batch, fixed_lag (default: isam2, isam2_online).
@@ -53,7 +51,7 @@ def run_smoother(
             f"unknown smoother output(s) {unknown}; known: {', '.join(OUTPUT_NAMES)}"
         )
     t = time.perf_counter()
-    problem = build_problem(rec, cfg, front=front, robot=robot)
+    problem = build_problem(rec, cfg, track)
     build_s = time.perf_counter() - t
     got: dict[str, SmootherResult] = {}
     if "isam2" in outputs or "isam2_online" in outputs:

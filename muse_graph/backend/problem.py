@@ -12,21 +12,17 @@ fixed-lag smoother feed the steps one by one; batch LM sums them.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import gtsam
 import numpy as np
-from gtsam.symbol_shorthand import B, O, V, X
+from gtsam.symbol_shorthand import B, V, X
 from numpy.typing import NDArray
 
-from factors import (
-    camera_absolute_factor,
-    camera_anchor_factor,
-    camera_between_factor,
-    leg_velocity_factor,
-)
+from factors import leg_velocity_factor
 from factors.noise import leg_velocity_noise
+from muse_graph.backend.camera import CameraTerms
 from muse_graph.backend.errors import SmootherError
+from muse_graph.backend.gaps import bridge_gap, front_turn, leg_motion
 from muse_graph.backend.imu import (
     BaseImu,
     imu_noise,
@@ -36,17 +32,17 @@ from muse_graph.backend.imu import (
 )
 from muse_graph.backend.keyframes import imu_gaps, select_keyframes
 from muse_graph.backend.measurements import (
-    CameraMeasurements,
-    LegOdometry,
+    LegMeasurements,
     camera_at,
     leg_velocity_at,
-    nearest_index,
     velocity_transport,
 )
 from muse_graph.backend.rest import rest_gyro_bias
+from muse_graph.backend.state import insert_state
 from muse_graph.config import BackendConfig
 from muse_graph.geometry import quat_to_rot, rot_to_quat
-from muse_graph.recording import Recording
+from muse_graph.recording import Recording, Transform
+from muse_graph.track import FrontendTrack
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
@@ -71,7 +67,7 @@ class Step:
 
 @dataclass(eq=False)
 class Problem:
-    """A smoothing problem built from one Recording (and optionally the front end's outputs).
+    """A smoothing problem built from one Recording (and optionally the front end's track).
 
     kf_idx: (K,) IMU sample index of each keyframe; kf_t_ns: (K,) their times, ns.
     t0_ns: time origin of the float-second timestamps given to the fixed-lag smoother.
@@ -126,13 +122,42 @@ class Problem:
         return sym.string()
 
 
-def _resolve(T: Any, robot: Any, what: str) -> F64:
+@dataclass(frozen=True, eq=False)
+class _Inputs:
+    """What the step builders read. imu: in the base frame; kf (K,) IMU indices of the
+    keyframes, kf_t (K,) their times, ns; gap_starts: IMU indices that start a gap; T_b_c (4, 4);
+    track: the front end's track at its own rate; at_imu, at_kf: the same at the IMU stamps and
+    at the keyframes (nearest sample, resampled once here)."""
+
+    cfg: BackendConfig
+    imu: BaseImu
+    noise: dict[str, float]
+    params: gtsam.PreintegrationCombinedParams
+    kf: NDArray[np.intp]
+    kf_t: I64
+    gap_starts: set[int]
+    T_b_c: F64
+    track: FrontendTrack | None
+    at_imu: FrontendTrack | None
+    at_kf: FrontendTrack | None
+
+
+@dataclass(frozen=True, eq=False)
+class _Prior:
+    """The first keyframe's prior mean and the gyro-bias sigma it gets, rad/s."""
+
+    nav: gtsam.NavState
+    bias: gtsam.imuBias.ConstantBias
+    gyro_bias_sigma: float
+
+
+def _extrinsic(T: Transform, what: str) -> F64:
+    """A meta transform (4, 4); the robot must have resolved a URDF frame name already."""
     if isinstance(T, str):
-        if robot is None:
-            raise SmootherError(
-                f"{what} names URDF frame {T!r}; pass the robot model to resolve it"
-            )
-        return np.asarray(robot.resolve_transform(T), dtype=float)
+        raise SmootherError(
+            f"{what} is the URDF frame {T!r}: resolve the robot's frames before smoothing "
+            "(muse_graph.experiment.resolve_robot)"
+        )
     return np.asarray(T, dtype=float).reshape(4, 4)
 
 
@@ -140,17 +165,52 @@ def _nav(R: F64, p: F64, v: F64) -> gtsam.NavState:
     return gtsam.NavState(gtsam.Rot3(R), np.asarray(p, float), np.asarray(v, float))
 
 
+def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> _Inputs:
+    """IMU in the base, noise, keyframes and the track resampled at the IMU stamps."""
+    T_b_imu = _extrinsic(rec.meta.T_b_imu, "meta.T_b_imu")
+    T_b_c = _extrinsic(rec.meta.T_b_c, "meta.T_b_c")
+    imu = imu_to_base(rec.imu, T_b_imu)
+    if len(imu.t_ns) < 2:
+        raise SmootherError("the IMU stream needs at least 2 samples")
+    noise = imu_noise(cfg.imu, rec.meta.extra)
+    params = preintegration_params(noise, rec.meta.gravity, cfg.imu.integration_sigma)
+    at_imu = None if track is None else track.at(imu.t_ns)
+    contact = at_imu.contact if cfg.keyframes_at_contact and at_imu is not None else None
+    kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, gap_s=cfg.imu.gap_s)
+    gap_starts = set(imu_gaps(imu.t_ns, cfg.imu.gap_s).tolist())
+    at_kf = None if at_imu is None else at_imu.rows(kf)
+    return _Inputs(
+        cfg, imu, noise, params, kf, imu.t_ns[kf], gap_starts, T_b_c, track, at_imu, at_kf
+    )
+
+
+def _level_by_gravity(imu: BaseImu) -> F64:
+    """R_wb (3, 3) with yaw 0 levelled by the mean specific force of the first 0.1 s:
+    f_b ≈ R_wbᵀ (0, 0, g)."""
+    n = max(1, int(np.searchsorted(imu.t_ns, imu.t_ns[0] + 100_000_000)))
+    f = imu.acc[:n].mean(axis=0)
+    z_b = f / np.linalg.norm(f)
+    # Smallest rotation taking the base's measured up direction to the world's z.
+    axis = np.cross(z_b, [0.0, 0.0, 1.0])
+    s, c = np.linalg.norm(axis), float(z_b[2])
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
+    ang = np.arctan2(s, c)
+    return np.asarray(np.eye(3) + np.sin(ang) * K + (1 - np.cos(ang)) * K @ K)
+
+
 def _prior_state(
-    rec: Recording, front: Any, imu: BaseImu, source: str, warnings: list[str]
+    rec: Recording, inp: _Inputs, source: str, warnings: list[str]
 ) -> tuple[gtsam.NavState, F64]:
     """Mean of the first keyframe's state and gyro bias (3,) rad/s."""
-    t0 = imu.t_ns[:1]
-    if source == "frontend" and hasattr(front, "quat"):
-        i = int(nearest_index(front.t_ns, t0)[0])
-        gb = np.asarray(getattr(front, "gyro_bias", np.zeros((i + 1, 3)))[i], float)
-        R = quat_to_rot(front.quat[i])
-        return _nav(R, front.position[i], front.velocity[i]), gb
+    front = inp.at_imu
+    if source == "frontend" and front is not None and front.R_wb is not None:
+        assert front.p_w is not None and front.v_w is not None  # all three or none
+        gb = np.zeros(3) if front.gyro_bias is None else np.asarray(front.gyro_bias[0], float)
+        return _nav(front.R_wb[0], front.p_w[0], front.v_w[0]), gb
     if source == "groundtruth":
+        t0 = inp.imu.t_ns[:1]
         gt = rec.groundtruth
         if gt is None or len(gt) < 2:
             raise SmootherError("backend.prior.source=groundtruth but the recording has none")
@@ -164,68 +224,18 @@ def _prior_state(
         return _nav(quat_to_rot(g.quat[0]), g.position[0], vel), np.zeros(3)
     if source == "frontend":
         warnings.append("no front-end result: prior from gravity (rest at the origin, yaw 0)")
-    # Level by the mean specific force of the first 0.1 s: f_b ≈ R_wbᵀ (0, 0, g).
-    n = max(1, int(np.searchsorted(imu.t_ns, imu.t_ns[0] + 100_000_000)))
-    f = imu.acc[:n].mean(axis=0)
-    z_b = f / np.linalg.norm(f)
-    # Smallest rotation taking the base's measured up direction to the world's z.
-    axis = np.cross(z_b, [0.0, 0.0, 1.0])
-    s, c = np.linalg.norm(axis), float(z_b[2])
-    if s < 1e-12:
-        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    else:
-        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
-        ang = np.arctan2(s, c)
-        R = np.eye(3) + np.sin(ang) * K + (1 - np.cos(ang)) * K @ K
-    return _nav(R, np.zeros(3), np.zeros(3)), np.zeros(3)
+    return _nav(_level_by_gravity(inp.imu), np.zeros(3), np.zeros(3)), np.zeros(3)
 
 
-def _values(k: int, nav: gtsam.NavState, bias: gtsam.imuBias.ConstantBias) -> gtsam.Values:
-    v = gtsam.Values()
-    v.insert(X(k), nav.pose())
-    v.insert(V(k), nav.velocity())
-    v.insert(B(k), bias)
-    return v
-
-
-def build_problem(
-    rec: Recording,
-    cfg: BackendConfig,
-    front: LegOdometry | None = None,
-    robot: Any = None,
-    priors: tuple[str, ...] = ("pose", "velocity", "bias"),
-) -> Problem:
-    """Keyframes, preintegrated IMU factors, leg and camera factors, priors and initial values.
-
-    ``front`` is the front end's result (``FilterResult``): its contact and slip decisions, leg
-    velocities, and (with ``initial_values="frontend"``) its states at the keyframes. ``robot``
-    resolves transforms given as URDF frame names. ``priors`` selects the first-keyframe priors
-    (all three by default; fewer only to study rank deficiency).
-    """
-    warnings: list[str] = []
-    T_b_imu = _resolve(rec.meta.T_b_imu, robot, "meta.T_b_imu")
-    T_b_c = _resolve(rec.meta.T_b_c, robot, "meta.T_b_c")
-    imu = imu_to_base(rec.imu, T_b_imu)
-    if len(imu.t_ns) < 2:
-        raise SmootherError("the IMU stream needs at least 2 samples")
-    noise = imu_noise(cfg.imu, rec.meta.extra)
-    params = preintegration_params(noise, rec.meta.gravity, cfg.imu.integration_sigma)
-
-    contact = None
-    if cfg.keyframes_at_contact and front is not None:
-        contact = np.asarray(front.contact)[nearest_index(front.t_ns, imu.t_ns)]
-    kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, gap_s=cfg.imu.gap_s)
-    kf_t = imu.t_ns[kf]
-    gap_starts = set(imu_gaps(imu.t_ns, cfg.imu.gap_s).tolist())
-    K = kf.size
-
-    prior_nav, prior_gb = _prior_state(rec, front, imu, cfg.prior.source, warnings)
-    gyro_bias_sigma = cfg.prior.gyro_bias_sigma
-    if cfg.prior.gyro_bias_from_rest:
-        p = cfg.prior
+def _prior(rec: Recording, inp: _Inputs, warnings: list[str]) -> _Prior:
+    """The prior's mean, with the gyro bias measured at the initial rest when configured."""
+    p = inp.cfg.prior
+    nav, gb = _prior_state(rec, inp, p.source, warnings)
+    sigma = p.gyro_bias_sigma
+    if p.gyro_bias_from_rest:
         rest = rest_gyro_bias(
-            imu,
-            noise["gyro_noise_density"],
+            inp.imu,
+            inp.noise["gyro_noise_density"],
             p.rest_sigma_floor,
             p.rest_min_s,
             p.rest_gyro_max,
@@ -233,259 +243,171 @@ def build_problem(
             rec.meta.gravity,
         )
         if rest is not None:
-            prior_gb, gyro_bias_sigma = rest.bias, min(rest.sigma, gyro_bias_sigma)
+            gb, sigma = rest.bias, min(rest.sigma, sigma)
         else:
             warnings.append(
                 f"the log does not start with {p.rest_min_s:g} s at rest: gyro bias prior "
-                f"sigma {gyro_bias_sigma:g} rad/s (backend.prior.gyro_bias_sigma); heading "
+                f"sigma {sigma:g} rad/s (backend.prior.gyro_bias_sigma); heading "
                 "drifts more without a camera"
             )
-    prior_bias = gtsam.imuBias.ConstantBias(np.zeros(3), prior_gb)
+    return _Prior(nav, gtsam.imuBias.ConstantBias(np.zeros(3), gb), sigma)
 
-    use_front_init = cfg.initial_values == "frontend" and hasattr(front, "quat")
-    if cfg.initial_values == "frontend" and not use_front_init:
-        warnings.append("no front-end result: initial values from pim.predict")
-    if use_front_init:
-        assert front is not None
-        fi = nearest_index(front.t_ns, kf_t)
-        f_gb = getattr(front, "gyro_bias", None)
 
-    legs = None
-    if cfg.leg.enabled and front is not None:
-        transport = None
-        if cfg.leg.transport and hasattr(front, "quat"):
-            R_wb = quat_to_rot(np.asarray(front.quat)[nearest_index(front.t_ns, imu.t_ns)])
-            transport = velocity_transport(imu.t_ns, imu.acc, R_wb, rec.meta.gravity, cfg.imu.gap_s)
-        window = cfg.leg.window_s
-        if window is None and transport is None:
-            # Untransported samples keep the gait's velocity changes: average only a few.
-            window = UNTRANSPORTED_WINDOW_S
-        calibrate = cfg.leg.r1 == "scatter" and transport is not None
-        legs = leg_velocity_at(front, kf_t, window, cfg.leg.slip, transport, calibrate)
-    cams = None
-    if cfg.camera.mode != "off" and rec.camera is not None and len(rec.camera):
-        cams = camera_at(rec.camera, kf_t, cfg.camera.max_gap_s)
-    cam_cov = np.diag([cfg.camera.rot_sigma**2] * 3 + [cfg.camera.pos_sigma**2] * 3)
-    T_w_o: F64 | None = None
-    anchors = _Anchors(kf_t)
-
-    steps: list[Step] = []
-    navs: list[gtsam.NavState] = []
-    for k in range(K):
-        g = gtsam.NonlinearFactorGraph()
-        n_custom = 0
-        pim = None
-        if k == 0:
-            nav = prior_nav
-            bias = prior_bias
-            p = cfg.prior
-            if "pose" in priors:
-                sig = np.array([p.rot_sigma] * 3 + [p.pos_sigma] * 3)
-                g.push_back(
-                    gtsam.PriorFactorPose3(X(0), nav.pose(), gtsam.noiseModel.Diagonal.Sigmas(sig))
-                )
-            if "velocity" in priors:
-                g.push_back(
-                    gtsam.PriorFactorVector(
-                        V(0), nav.velocity(), gtsam.noiseModel.Isotropic.Sigma(3, p.vel_sigma)
-                    )
-                )
-            if "bias" in priors:
-                sig = np.array([p.acc_bias_sigma] * 3 + [gyro_bias_sigma] * 3)
-                g.push_back(
-                    gtsam.PriorFactorConstantBias(B(0), bias, gtsam.noiseModel.Diagonal.Sigmas(sig))
-                )
-        else:
-            i0, i1 = int(kf[k - 1]), int(kf[k])
-            prev = navs[-1]
-            bias = prior_bias
-            if i0 in gap_starts and i1 == i0 + 1:
-                dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
-                legs_gap = _leg_motion(front, int(kf_t[k - 1]), int(kf_t[k]))
-                turn = _front_turn(front, kf_t[k - 1 : k + 1])
-                nav = _bridge(g, k, prev, dt, noise, legs_gap, turn)
-                warnings.append(
-                    f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
-                    f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
-                    "bridged with weak priors on "
-                    + ("the legs' displacement" if legs_gap is not None else "constant velocity")
-                )
-            else:
-                pim = preintegrate(params, imu, i0, i1, prior_bias)
-                g.push_back(
-                    gtsam.CombinedImuFactor(X(k - 1), V(k - 1), X(k), V(k), B(k - 1), B(k), pim)
-                )
-                nav = pim.predict(prev, prior_bias)
-        if use_front_init:
-            i = int(fi[k])
-            nav = _nav(quat_to_rot(front.quat[i]), front.position[i], front.velocity[i])  # type: ignore[union-attr]
-            if f_gb is not None:
-                bias = gtsam.imuBias.ConstantBias(np.zeros(3), np.asarray(f_gb[i], float))
-        navs.append(nav)
-
-        if legs is not None and np.isfinite(legs.v_b[k]).all():
-            nm = leg_velocity_noise(
-                legs.cov_b[k],
-                min_sigma=cfg.leg.min_sigma,
-                kernel=cfg.leg.kernel,
-                k=cfg.leg.kernel_param,
+def _prior_factors(
+    g: gtsam.NonlinearFactorGraph, prior: _Prior, cfg: BackendConfig, which: tuple[str, ...]
+) -> None:
+    """The first keyframe's pose, velocity and bias priors (those named in ``which``)."""
+    p, nav = cfg.prior, prior.nav
+    if "pose" in which:
+        sig = np.array([p.rot_sigma] * 3 + [p.pos_sigma] * 3)
+        g.push_back(gtsam.PriorFactorPose3(X(0), nav.pose(), gtsam.noiseModel.Diagonal.Sigmas(sig)))
+    if "velocity" in which:
+        g.push_back(
+            gtsam.PriorFactorVector(
+                V(0), nav.velocity(), gtsam.noiseModel.Isotropic.Sigma(3, p.vel_sigma)
             )
-            g.push_back(leg_velocity_factor(X(k), V(k), legs.v_b[k], nm))
-            n_custom += 1
-        if cams is not None and cams.valid[k]:
-            kern, kp = cfg.camera.kernel, cfg.camera.kernel_param
-            if cfg.camera.mode == "between" and k > 0 and cams.valid[k - 1]:
-                g.push_back(
-                    camera_between_factor(
-                        X(k - 1), X(k), cams.T_oc[k - 1], cams.T_oc[k], T_b_c, cam_cov, kern, kp
-                    )
-                )
-            elif cfg.camera.mode == "absolute":
-                if T_w_o is None:
-                    T_w_o = nav.pose().matrix() @ T_b_c @ np.linalg.inv(cams.T_oc[k])
-                cov = _pose_cov(cams, k, cam_cov, cfg.camera.use_pose_var)
-                g.push_back(camera_absolute_factor(X(k), T_w_o, cams.T_oc[k], T_b_c, cov, kern, kp))
-        values = _values(k, nav, bias)
-        anchor = None
-        if cams is not None and cams.valid[k] and cfg.camera.mode == "anchor":
-            anchor = anchors.add(g, values, k, nav.pose(), cams, cfg, T_b_c, cam_cov)
-        steps.append(Step(k, int(kf_t[k]), g, values, pim, n_custom, anchor))
+        )
+    if "bias" in which:
+        sig = np.array([p.acc_bias_sigma] * 3 + [prior.gyro_bias_sigma] * 3)
+        g.push_back(
+            gtsam.PriorFactorConstantBias(B(0), prior.bias, gtsam.noiseModel.Diagonal.Sigmas(sig))
+        )
 
+
+def _motion(
+    g: gtsam.NonlinearFactorGraph,
+    inp: _Inputs,
+    k: int,
+    prev: gtsam.NavState,
+    bias: gtsam.imuBias.ConstantBias,
+    warnings: list[str],
+) -> tuple[gtsam.NavState, gtsam.PreintegratedCombinedMeasurements | None]:
+    """Keyframe k−1 -> k: the IMU factor, or weak bridge factors across an IMU gap. Returns the
+    predicted state of keyframe k and the preintegration (None across a gap)."""
+    kf, kf_t = inp.kf, inp.kf_t
+    i0, i1 = int(kf[k - 1]), int(kf[k])
+    if i0 in inp.gap_starts and i1 == i0 + 1:
+        dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
+        legs_gap = leg_motion(inp.track, int(kf_t[k - 1]), int(kf_t[k]))
+        R = None if inp.at_kf is None else inp.at_kf.R_wb
+        turn = None if R is None else front_turn(R[k - 1], R[k])
+        warnings.append(
+            f"IMU gap {dt:.3f} s between t={float(kf_t[k - 1] - kf_t[0]) * 1e-9:.3f} s "
+            f"and t={float(kf_t[k] - kf_t[0]) * 1e-9:.3f} s (keys x{k - 1}, x{k}): "
+            "bridged with weak priors on "
+            + ("the legs' displacement" if legs_gap is not None else "constant velocity")
+        )
+        return bridge_gap(g, k, prev, dt, inp.noise, legs_gap, turn), None
+    pim = preintegrate(inp.params, inp.imu, i0, i1, bias)
+    g.push_back(gtsam.CombinedImuFactor(X(k - 1), V(k - 1), X(k), V(k), B(k - 1), B(k), pim))
+    return pim.predict(prev, bias), pim
+
+
+def _front_initial(
+    inp: _Inputs, k: int, nav: gtsam.NavState, bias: gtsam.imuBias.ConstantBias
+) -> tuple[gtsam.NavState, gtsam.imuBias.ConstantBias]:
+    """Keyframe k's initial state: the front end's (initial_values="frontend"), else ``nav``."""
+    front = inp.at_kf
+    if inp.cfg.initial_values != "frontend" or front is None or front.R_wb is None:
+        return nav, bias
+    assert front.p_w is not None and front.v_w is not None  # all three or none
+    nav = _nav(front.R_wb[k], front.p_w[k], front.v_w[k])
+    if front.gyro_bias is not None:
+        bias = gtsam.imuBias.ConstantBias(np.zeros(3), np.asarray(front.gyro_bias[k], float))
+    return nav, bias
+
+
+def _legs(rec: Recording, inp: _Inputs) -> LegMeasurements | None:
+    """Leg velocity per keyframe (None: legs off or no front end), transported with the IMU
+    when the track has attitudes and ``leg.transport`` is on."""
+    cfg = inp.cfg
+    if not cfg.leg.enabled or inp.track is None or inp.at_imu is None:
+        return None
+    transport = None
+    R_wb = inp.at_imu.R_wb
+    if cfg.leg.transport and R_wb is not None:
+        imu = inp.imu
+        transport = velocity_transport(imu.t_ns, imu.acc, R_wb, rec.meta.gravity, cfg.imu.gap_s)
+    window = cfg.leg.window_s
+    if window is None and transport is None:
+        # Untransported samples keep the gait's velocity changes: average only a few.
+        window = UNTRANSPORTED_WINDOW_S
+    calibrate = cfg.leg.r1 == "scatter" and transport is not None
+    return leg_velocity_at(inp.track, inp.kf_t, window, cfg.leg.slip, transport, calibrate)
+
+
+def _leg_factor(
+    g: gtsam.NonlinearFactorGraph, legs: LegMeasurements | None, k: int, cfg: BackendConfig
+) -> int:
+    """Keyframe k's leg-velocity factor, if it has one; returns the CustomFactors added."""
+    if legs is None or not np.isfinite(legs.v_b[k]).all():
+        return 0
+    c = cfg.leg
+    nm = leg_velocity_noise(legs.cov_b[k], min_sigma=c.min_sigma, kernel=c.kernel, k=c.kernel_param)
+    g.push_back(leg_velocity_factor(X(k), V(k), legs.v_b[k], nm))
+    return 1
+
+
+def _camera(rec: Recording, inp: _Inputs) -> CameraTerms | None:
+    """The camera factors' source (None: camera off or no camera stream)."""
+    c = inp.cfg.camera
+    if c.mode == "off" or rec.camera is None or not len(rec.camera):
+        return None
+    return CameraTerms(camera_at(rec.camera, inp.kf_t, c.max_gap_s), c, inp.T_b_c, inp.kf_t)
+
+
+def _coverage(legs: LegMeasurements | None, cam: CameraTerms | None, K: int) -> list[str]:
+    """Warnings for keyframes without a leg factor or a camera pose."""
+    out: list[str] = []
     if legs is not None:
         n_no = int((~np.isfinite(legs.v_b).all(axis=1)).sum())
         if n_no:
-            warnings.append(f"{n_no} of {K} keyframes have no stance leg (no leg factor)")
-    if cams is not None and not cams.valid.all():
-        warnings.append(f"{int((~cams.valid).sum())} of {K} keyframes have no camera pose")
+            out.append(f"{n_no} of {K} keyframes have no stance leg (no leg factor)")
+    if cam is not None and not cam.cams.valid.all():
+        out.append(f"{int((~cam.cams.valid).sum())} of {K} keyframes have no camera pose")
+    return out
+
+
+def build_problem(
+    rec: Recording,
+    cfg: BackendConfig,
+    track: FrontendTrack | None = None,
+    priors: tuple[str, ...] = ("pose", "velocity", "bias"),
+) -> Problem:
+    """Keyframes, preintegrated IMU factors, leg and camera factors, priors and initial values.
+
+    ``track`` is the front end's :class:`~muse_graph.track.FrontendTrack`: its contact and slip
+    decisions, leg velocities, and (with ``initial_values="frontend"``) its states at the
+    keyframes. The meta's transforms must be (4, 4) already (the robot resolved). ``priors``
+    selects the first-keyframe priors (all three by default; fewer only to study rank
+    deficiency).
+    """
+    warnings: list[str] = []
+    inp = _inputs(rec, cfg, track)
+    prior = _prior(rec, inp, warnings)
+    if cfg.initial_values == "frontend" and (track is None or not track.has_state):
+        warnings.append("no front-end result: initial values from pim.predict")
+    legs = _legs(rec, inp)
+    cam = _camera(rec, inp)
+    steps: list[Step] = []
+    nav = prior.nav
+    for k in range(inp.kf.size):
+        g = gtsam.NonlinearFactorGraph()
+        pim = None
+        if k == 0:
+            _prior_factors(g, prior, cfg, priors)
+        else:
+            nav, pim = _motion(g, inp, k, nav, prior.bias, warnings)
+        nav, bias = _front_initial(inp, k, nav, prior.bias)
+        n_custom = _leg_factor(g, legs, k, cfg)
+        if cam is not None:
+            cam.add(g, k, nav.pose())
+        values = insert_state(gtsam.Values(), k, nav.pose(), nav.velocity(), bias)
+        anchor = None if cam is None else cam.add_anchor(g, values, k, nav.pose())
+        steps.append(Step(k, int(inp.kf_t[k]), g, values, pim, n_custom, anchor))
+    warnings.extend(_coverage(legs, cam, inp.kf.size))
     r1_factor = None if legs is None else legs.r1_factor
-    return Problem(imu, params, kf, kf_t, steps, warnings, noise, r1_factor)
-
-
-def _pose_cov(cams: CameraMeasurements, k: int, default: F64, use_pose_var: bool) -> F64:
-    """Camera pose covariance (6, 6) [rot, trans] at keyframe k: the camera's own variances when
-    wanted and valid, else ``default``."""
-    if use_pose_var and cams.pose_var is not None:
-        pv = cams.pose_var[k]
-        if np.isfinite(pv).all() and (pv > 0).all():
-            return np.diag(np.concatenate([pv[3:], pv[:3]]))
-    return default
-
-
-class _Anchors:
-    """Anchor variables O(j) (Pose3, the camera's odometry frame in the world) of anchor mode:
-    one per ``anchor_period_s`` segment that has a camera pose, linked to the previous one by a
-    random walk of ``drift_rot_sigma``, ``drift_pos_sigma`` · √Δt (Δt between segment starts)."""
-
-    def __init__(self, kf_t: I64) -> None:
-        self.kf_t = kf_t
-        self.last: int | None = None  # segment index of the latest anchor
-
-    def add(
-        self,
-        g: gtsam.NonlinearFactorGraph,
-        values: gtsam.Values,
-        k: int,
-        pose: gtsam.Pose3,
-        cams: CameraMeasurements,
-        cfg: BackendConfig,
-        T_b_c: F64,
-        cam_cov: F64,
-    ) -> int:
-        """Add keyframe k's camera factor (and a new anchor when k starts a segment) to ``g``
-        and ``values``; returns the anchor's key."""
-        c = cfg.camera
-        seg = int((self.kf_t[k] - self.kf_t[0]) // round(c.anchor_period_s * 1e9))
-        if seg != self.last:
-            values.insert(O(seg), gtsam.Pose3(pose.matrix() @ T_b_c @ np.linalg.inv(cams.T_oc[k])))
-            if self.last is not None:
-                dt = (seg - self.last) * c.anchor_period_s
-                sig = np.sqrt(dt) * np.array([c.drift_rot_sigma] * 3 + [c.drift_pos_sigma] * 3)
-                g.push_back(
-                    gtsam.BetweenFactorPose3(
-                        O(self.last), O(seg), gtsam.Pose3(), gtsam.noiseModel.Diagonal.Sigmas(sig)
-                    )
-                )
-            self.last = seg
-        cov = _pose_cov(cams, k, cam_cov, c.use_pose_var)
-        g.push_back(
-            camera_anchor_factor(O(seg), X(k), cams.T_oc[k], T_b_c, cov, c.kernel, c.kernel_param)
-        )
-        return int(O(seg))
-
-
-def _bridge(
-    g: gtsam.NonlinearFactorGraph,
-    k: int,
-    prev: gtsam.NavState,
-    dt: float,
-    noise: dict[str, float],
-    leg_motion: F64 | None = None,
-    front_rotation: gtsam.Rot3 | None = None,
-) -> gtsam.NavState:
-    """Weak factors across an IMU gap of dt seconds: the bias random walk over dt; for the
-    rotation ``front_rotation`` (the front end's turn through the gap) with 0.02 + 0.1·dt rad,
-    else none with 0.5 rad; for the translation either constant velocity (1 m/s² of
-    unmodelled acceleration) or ``leg_motion`` (3,), the displacement in the previous
-    keyframe's base frame that the legs measured through the gap, with 1 mm + 3 mm/s (the
-    legs' displacement over a 1-s gap of a simulated trot is within 1.5 mm)."""
-    v = prev.velocity()
-    if leg_motion is None:
-        Z = gtsam.Pose3(gtsam.Rot3(), prev.pose().rotation().unrotate(v * dt))
-        sig_t = 0.1 + 0.5 * dt * dt + 0.5 * dt
-    else:
-        Z = gtsam.Pose3(gtsam.Rot3(), np.asarray(leg_motion, dtype=float))
-        sig_t = 0.001 + 0.003 * dt
-    sig_r = 0.5
-    if front_rotation is not None:
-        # The front end turns through the gap on the camera's rate, or holds its attitude.
-        Z = gtsam.Pose3(front_rotation, Z.translation())
-        sig_r = 0.02 + 0.1 * dt
-    sig_pose = np.array([sig_r] * 3 + [sig_t] * 3)
-    g.push_back(
-        gtsam.BetweenFactorPose3(X(k - 1), X(k), Z, gtsam.noiseModel.Diagonal.Sigmas(sig_pose))
-    )
-    g.push_back(
-        gtsam.BetweenFactorVector(
-            V(k - 1), V(k), np.zeros(3), gtsam.noiseModel.Isotropic.Sigma(3, 0.1 + 1.0 * dt)
-        )
-    )
-    sb = np.array([noise["acc_bias_rw"]] * 3 + [noise["gyro_bias_rw"]] * 3) * np.sqrt(dt)
-    g.push_back(
-        gtsam.BetweenFactorConstantBias(
-            B(k - 1),
-            B(k),
-            gtsam.imuBias.ConstantBias(),
-            gtsam.noiseModel.Diagonal.Sigmas(sb + 1e-6),
-        )
-    )
-    pose = prev.pose().compose(Z)
-    return gtsam.NavState(pose.rotation(), pose.translation(), v)
-
-
-def _front_turn(front: Any, t_ns: I64) -> gtsam.Rot3 | None:
-    """The front end's rotation from t_ns[0] to t_ns[1] (base at t0 to base at t1), if any."""
-    if front is None or not hasattr(front, "quat"):
-        return None
-    a, b = nearest_index(front.t_ns, t_ns)
-    R = quat_to_rot(np.asarray(front.quat)[[a, b]])
-    return gtsam.Rot3(R[0].T @ R[1])
-
-
-def _leg_motion(front: Any, t0: int, t1: int) -> F64 | None:
-    """Displacement (3,) m from t0 to t1 (ns) in the base frame at t0, integrated from the front
-    end's fused leg velocity and attitude; None where the legs do not cover the span."""
-    if front is None or not hasattr(front, "quat"):
-        return None
-    i = np.flatnonzero((front.t_ns >= t0) & (front.t_ns <= t1))
-    if i.size < 2:
-        return None
-    v_b = np.asarray(front.leg_velocity_b)[i]
-    if not np.isfinite(v_b).all():
-        return None
-    R = quat_to_rot(np.asarray(front.quat)[i])
-    v_0 = np.einsum("ij,njk,nk->ni", R[0].T, R, v_b)  # in the base frame at t0
-    dt = np.diff(front.t_ns[i]) * 1e-9
-    return np.asarray((0.5 * (v_0[1:] + v_0[:-1]) * dt[:, None]).sum(axis=0))
+    return Problem(inp.imu, inp.params, inp.kf, inp.kf_t, steps, warnings, inp.noise, r1_factor)
 
 
 def predict_state(

@@ -12,7 +12,7 @@ from __future__ import annotations
 import re
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import Any, TypeVar
 
 import gtsam
 import numpy as np
@@ -27,9 +27,11 @@ from muse_graph.backend.result import (
     make_result,
     states_from_values,
 )
+from muse_graph.backend.state import copy_state, estimated_state, insert_state
 from muse_graph.config import BackendConfig
 
 F64 = NDArray[np.float64]
+T = TypeVar("T")
 
 _SYMBOL = re.compile(r"\(Symbol: ([a-zA-Z])(\d+)\)")
 MAX_RECOVERIES = 5
@@ -113,7 +115,39 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
     return p
 
 
-def _guarded_update(
+def with_recovery(
+    problem: Problem,
+    cfg: BackendConfig,
+    where: str,
+    attempt: Callable[[], T],
+    add_priors: Callable[[int], None],
+    warnings: list[str],
+) -> T:
+    """The one recovery loop: ``attempt()``; when GTSAM finds the system indeterminant at a
+    keyframe k, ``add_priors(k)`` (weak priors, see :func:`weak_priors`) and try again, at most
+    MAX_RECOVERIES times. Other failures, or any with ``cfg.recover`` off, raise SmootherError
+    naming the keyframe; an IndexError after a failure (the key already left a fixed-lag
+    window, where it cannot be re-constrained) too."""
+    msg = ""
+    for n in range(MAX_RECOVERIES + 1):
+        try:
+            return attempt()
+        except RuntimeError as err:
+            k, msg = _failure(problem, err, where)
+            if k is None or not cfg.recover:
+                raise SmootherError(msg) from None
+            if n == MAX_RECOVERIES:
+                raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from err
+            warnings.append(msg + ": recovered with weak priors")
+            add_priors(k)
+        except IndexError as err:
+            if not msg:
+                raise
+            raise SmootherError(f"{msg}; recovery impossible ({err})") from None
+    raise AssertionError("unreachable")  # the loop returns or raises
+
+
+def _incremental_update(
     problem: Problem,
     cfg: BackendConfig,
     update: Callable[[gtsam.NonlinearFactorGraph, gtsam.Values], None],
@@ -123,35 +157,27 @@ def _guarded_update(
     warnings: list[str],
     where: str,
 ) -> None:
-    """Run one incremental update; on an indeterminant system add weak priors and retry."""
-    try:
-        update(factors, values)
-        return
-    except RuntimeError as err:
-        k, msg = _failure(problem, err, where)
-        last_err: Exception = err
-    for _ in range(MAX_RECOVERIES):
-        if k is None or not cfg.recover:
-            raise SmootherError(msg) from None
-        warnings.append(msg + ": recovered with weak priors")
-        # The failed update kept its factors and values, so only the priors go in now, at the
-        # current estimate of keyframe k (or its initial values when there is none yet).
+    """One incremental update through :func:`with_recovery`. A failed update keeps its factors
+    and values, so a retry feeds only the priors, at the current estimate of keyframe k (or its
+    initial values when there is none yet)."""
+    pending: list[gtsam.NonlinearFactorGraph] = []
+
+    def attempt() -> None:
+        if pending:
+            update(pending.pop(), gtsam.Values())
+        else:
+            update(factors, values)
+
+    def add_priors(k: int) -> None:
         try:
             lin = current()
             if not lin.exists(X(k)):
                 lin = problem.steps[k].values
         except RuntimeError:
             lin = problem.steps[k].values
-        try:
-            update(weak_priors(k, lin), gtsam.Values())
-            return
-        except RuntimeError as err:
-            k, msg = _failure(problem, err, where)
-            last_err = err
-        except IndexError as err:
-            # The key already left the fixed-lag window: it cannot be re-constrained there.
-            raise SmootherError(f"{msg}; recovery impossible ({err})") from None
-    raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from last_err
+        pending.append(weak_priors(k, lin))
+
+    with_recovery(problem, cfg, where, attempt, add_priors, warnings)
 
 
 def _insert_anchors(values: gtsam.Values, step: Step) -> None:
@@ -173,10 +199,7 @@ def _init_values(
     nav = gtsam.NavState(est.atPose3(X(k - 1)), est.atVector(V(k - 1)))
     bias = est.atConstantBias(B(k - 1))
     pred = predict_state(step, nav, bias)
-    v = gtsam.Values()
-    v.insert(X(k), pred.pose())
-    v.insert(V(k), pred.velocity())
-    v.insert(B(k), bias)
+    v = insert_state(gtsam.Values(), k, pred.pose(), pred.velocity(), bias)
     _insert_anchors(v, step)
     return v
 
@@ -202,22 +225,12 @@ def solve_isam2(
         vals = _init_values(problem, cfg, k, est)
         t = time.perf_counter()
         all_factors.push_back(step.factors)
-        try:
-            isam.update(step.factors, vals)
-        except RuntimeError as err:
-            try:
-                cur = isam.calculateEstimate()
-            except RuntimeError:
-                cur = gtsam.Values()
-            lin = gtsam.Values()
-            for j in range(k + 1):
-                src = cur if cur.exists(X(j)) else (vals if j == k else problem.steps[j].values)
-                _copy_state(lin, src, j)
-            isam = _rebuild_isam2(problem, cfg, params, all_factors, lin, err, warnings, k)
-            lin_point = hold_linearization_point(isam)
+        fresh = _isam2_update(problem, cfg, params, isam, all_factors, vals, k, warnings)
+        if fresh is not isam:
+            isam, lin_point = fresh, hold_linearization_point(fresh)
         # Only the newest keyframe is needed here (the next prediction and the online output).
-        est = _estimate_k(isam, k)
-        _copy_state(online, est, k)
+        est = estimated_state(isam, k)
+        copy_state(online, est, k)
         if cfg.covariances:
             online_cov[k] = _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
         upd.append(time.perf_counter() - t)
@@ -248,31 +261,54 @@ def solve_isam2(
     return final, on
 
 
-def _rebuild_isam2(
+def _isam2_update(
     problem: Problem,
     cfg: BackendConfig,
     params: gtsam.ISAM2Params,
+    isam: gtsam.ISAM2,
     all_factors: gtsam.NonlinearFactorGraph,
-    lin: gtsam.Values,
-    err: RuntimeError,
-    warnings: list[str],
+    vals: gtsam.Values,
     k_now: int,
+    warnings: list[str],
 ) -> gtsam.ISAM2:
-    where = f"iSAM2 update at t={problem.time_s(k_now):.3f} s"
-    for _ in range(MAX_RECOVERIES):
-        k, msg = _failure(problem, err, where)
-        if k is None or not cfg.recover:
-            raise SmootherError(msg) from None
-        warnings.append(msg + ": recovered with weak priors")
+    """Keyframe k_now's iSAM2 update (``all_factors`` already holds its factors). A failed
+    update leaves the Bayes tree incomplete, so a retry rebuilds it: a fresh iSAM2 gets every
+    factor so far plus the weak priors, at the latest estimates. Returns the iSAM2 in use."""
+    box = [isam]
+    lin = gtsam.Values()
+
+    def attempt() -> None:
+        if lin.size() == 0:
+            box[0].update(problem.steps[k_now].factors, vals)
+            return
+        fresh = gtsam.ISAM2(params)
+        fresh.update(all_factors, lin)
+        box[0] = fresh
+
+    def add_priors(k: int) -> None:
+        if lin.size() == 0:
+            lin.insert(_latest_states(problem, box[0], vals, k_now))
         all_factors.push_back(weak_priors(k, lin))
-        isam = gtsam.ISAM2(params)
-        try:
-            isam.update(all_factors, lin)
-            return isam
-        except RuntimeError as again:
-            err = again
-    k, msg = _failure(problem, err, where)
-    raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from None
+
+    where = f"iSAM2 update at t={problem.time_s(k_now):.3f} s"
+    with_recovery(problem, cfg, where, attempt, add_priors, warnings)
+    return box[0]
+
+
+def _latest_states(
+    problem: Problem, isam: gtsam.ISAM2, vals: gtsam.Values, k_now: int
+) -> gtsam.Values:
+    """Keyframes 0..k_now at iSAM2's estimate where it has one, else their initial values
+    (``vals`` for k_now)."""
+    try:
+        cur = isam.calculateEstimate()
+    except RuntimeError:
+        cur = gtsam.Values()
+    lin = gtsam.Values()
+    for j in range(k_now + 1):
+        src = cur if cur.exists(X(j)) else (vals if j == k_now else problem.steps[j].values)
+        copy_state(lin, src, j)
+    return lin
 
 
 def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> SmootherResult:
@@ -288,17 +324,15 @@ def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> S
     params.setRelativeErrorTol(1e-8)
     params.setAbsoluteErrorTol(1e-10)
     t = time.perf_counter()
-    for attempt in range(MAX_RECOVERIES + 1):
-        try:
-            result = _levenberg_marquardt(graph, initial, params)
-            marg = gtsam.Marginals(graph, result)
-            break
-        except RuntimeError as err:
-            k, msg = _failure(problem, err, "batch LM")
-            if k is None or not cfg.recover or attempt == MAX_RECOVERIES:
-                raise SmootherError(msg) from None
-            warnings.append(msg + ": recovered with weak priors")
-            graph.push_back(weak_priors(k, initial))
+
+    def attempt() -> tuple[gtsam.Values, gtsam.Marginals]:
+        result = _levenberg_marquardt(graph, initial, params)
+        return result, gtsam.Marginals(graph, result)
+
+    def add_priors(k: int) -> None:
+        graph.push_back(weak_priors(k, initial))
+
+    result, marg = with_recovery(problem, cfg, "batch LM", attempt, add_priors, warnings)
     covs = None
     if cfg.covariances:
         covs = {
@@ -346,9 +380,7 @@ def _imu_chain(problem: Problem) -> gtsam.Values:
             if step.pim is not None
             else gtsam.NavState(step.values.atPose3(X(step.k)), step.values.atVector(V(step.k)))
         )
-        out.insert(X(step.k), nav.pose())
-        out.insert(V(step.k), nav.velocity())
-        out.insert(B(step.k), bias)
+        insert_state(out, step.k, nav.pose(), nav.velocity(), bias)
         _insert_anchors(out, step)
     return out
 
@@ -391,7 +423,7 @@ def solve_fixed_lag(
         stamps = {X(k): t_now, V(k): t_now, B(k): t_now}
         if step.anchor is not None:
             stamps[step.anchor] = t_now  # an anchor stays while its keyframes are in the window
-        _guarded_update(
+        _incremental_update(
             problem, cfg, _fl_update(smoother, stamps), step.factors, vals,
             smoother.calculateEstimate, warnings, f"fixed-lag update at t={t_now:.3f} s",
         )  # fmt: skip
@@ -422,10 +454,6 @@ def _marginals(
         return np.full((6, 6), np.nan), np.full((3, 3), np.nan)
 
 
-def _drop(_: object) -> None:
-    """Discard an update's result object (the update callbacks return nothing)."""
-
-
 def _fl_update(
     smoother: gtsam.IncrementalFixedLagSmoother, stamps: dict[Any, float]
 ) -> Callable[[gtsam.NonlinearFactorGraph, gtsam.Values], None]:
@@ -437,20 +465,6 @@ def _fl_update(
     return update
 
 
-def _estimate_k(isam: gtsam.ISAM2, k: int) -> gtsam.Values:
-    v = gtsam.Values()
-    v.insert(X(k), isam.calculateEstimatePose3(X(k)))
-    v.insert(V(k), isam.calculateEstimateVector(V(k)))
-    v.insert(B(k), isam.calculateEstimateConstantBias(B(k)))
-    return v
-
-
-def _copy_state(dst: gtsam.Values, src: gtsam.Values, k: int) -> None:
-    dst.insert(X(k), src.atPose3(X(k)))
-    dst.insert(V(k), src.atVector(V(k)))
-    dst.insert(B(k), src.atConstantBias(B(k)))
-
-
 def _keep(
     smoother: gtsam.IncrementalFixedLagSmoother,
     kept: gtsam.Values,
@@ -459,9 +473,7 @@ def _keep(
     with_cov: bool,
     warnings: list[str],
 ) -> None:
-    kept.insert(X(k), smoother.calculateEstimatePose3(X(k)))
-    kept.insert(V(k), smoother.calculateEstimateVector(V(k)))
-    kept.insert(B(k), smoother.calculateEstimateConstantBias(B(k)))
+    estimated_state(smoother, k, kept)
     if with_cov:
         covs[k] = _marginals(smoother.marginalCovariance, k, warnings, "fixed-lag")
 
@@ -474,4 +486,5 @@ __all__ = [
     "solve_fixed_lag",
     "solve_isam2",
     "weak_priors",
+    "with_recovery",
 ]

@@ -13,6 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from muse_graph.geometry import quat_to_rot
+from muse_graph.track import FrontendTrack
+
 if TYPE_CHECKING:
     from muse_graph.metrics import Trajectory
 
@@ -88,13 +91,27 @@ class FilterResult:
         δθ_w = R_wb δθ_b, so the attitude block is R cov_att R^T; position and attitude are
         estimated by separate filters, so the cross blocks are zero.
         """
-        from muse_graph.geometry import quat_to_rot
-
         R = quat_to_rot(self.quat)
         cov = np.zeros((len(self), 6, 6))
         cov[:, :3, :3] = self.cov_p
         cov[:, 3:, 3:] = R @ self.cov_att @ np.swapaxes(R, 1, 2)
         return cov
+
+    def track(self) -> FrontendTrack:
+        """What the smoother reads: this result as a :class:`~muse_graph.track.FrontendTrack`
+        (the one place a FilterResult becomes the back end's input)."""
+        return FrontendTrack(
+            t_ns=self.t_ns,
+            legs=self.legs,
+            contact=self.contact,
+            slip=self.slip,
+            leg_velocity_b=self.leg_velocity_b,
+            leg_velocity_cov_b=self.leg_velocity_cov_b,
+            R_wb=quat_to_rot(self.quat),
+            p_w=self.position,
+            v_w=self.velocity,
+            gyro_bias=self.gyro_bias,
+        )
 
     def to_trajectory(self, name: str = "filter") -> Trajectory:
         """The estimate as a metrics Trajectory (world positions, wxyz R_wb, world velocities,
