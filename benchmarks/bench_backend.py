@@ -53,7 +53,7 @@ def accuracy_and_speed(scenario: str = "rocks_slippery_trot", duration: float = 
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     gt = Trajectory.from_groundtruth(rec)
     bc = cfg.backend
-    problem, bw, bcpu = _timed(build_problem, rec, bc, fr, robot)
+    problem, bw, bcpu = _timed(build_problem, rec, bc, fr.track())
     print(
         f"{scenario} {duration:.0f} s, {problem.kf_idx.size} keyframes, "
         f"{problem.n_custom} CustomFactors; graph build {bw:.2f} s wall / {bcpu:.2f} s CPU"
@@ -126,7 +126,7 @@ def acceptance_matrix(duration: float = 60.0) -> None:
             if not camera:
                 cfg.backend.camera.mode = "off"
             fr = FilterPipeline(robot, cfg.frontend).run(rec)
-            res = run_smoother(rec, fr, robot, cfg.backend, outputs=OUTPUTS)
+            res = run_smoother(rec, fr.track(), cfg.backend, outputs=OUTPUTS)
             gt = Trajectory.from_groundtruth(rec)
             a_f = ate(gt, fr.to_trajectory()).stats["rmse"]
             a = {o: ate(gt, res[o].to_trajectory()).stats["rmse"] for o in OUTPUTS}
@@ -147,7 +147,7 @@ def fixed_lag_memory(duration: float = 600.0) -> None:
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     bc = cfg.backend
     bc.covariances = False
-    problem = build_problem(rec, bc, fr, robot)
+    problem = build_problem(rec, bc, fr.track())
     two_min = problem.kf_t_ns[0] + 120_000_000_000
     rss: dict[str, float] = {}
     last = {"k": 0}

@@ -47,7 +47,7 @@ def main() -> None:
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     rss_filter = _rss_mb()
     bc = cfg.backend
-    problem = build_problem(rec, bc, fr, robot)
+    problem = build_problem(rec, bc, fr.track())
 
     t0 = problem.kf_t_ns[0]
     minute_of = ((problem.kf_t_ns - t0) // 60_000_000_000).astype(int)

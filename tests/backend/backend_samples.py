@@ -20,6 +20,7 @@ from muse_graph.recording import (
     Meta,
     Recording,
 )
+from muse_graph.track import FrontendTrack
 
 G_W = np.array([0.0, 0.0, -9.81])
 R_B_IMU = np.diag([-1.0, 1.0, -1.0])  # 180° about y
@@ -50,17 +51,20 @@ DEFAULT_MOTION = Motion(
 )
 
 
-class LegInput:
-    """Stand-in for the front end's leg-odometry output built from the truth: every sample has
-    the exact base-frame velocity R_wbᵀ v_w, all legs in stance, no slip."""
-
-    def __init__(self, t_ns: np.ndarray, R: np.ndarray, v: np.ndarray, sigma: float = 0.02):
-        n = t_ns.size
-        self.t_ns = t_ns
-        self.leg_velocity_b = np.einsum("nji,nj->ni", R, v)
-        self.leg_velocity_cov_b = np.tile(np.eye(3) * sigma**2, (n, 1, 1))
-        self.contact = np.ones((n, 4), dtype=bool)
-        self.slip = np.zeros((n, 4), dtype=bool)
+def leg_track(
+    t_ns: np.ndarray, R: np.ndarray, v: np.ndarray, sigma: float = 0.02
+) -> FrontendTrack:
+    """A legs-only front-end track built from the truth: every sample has the exact base-frame
+    velocity R_wbᵀ v_w with covariance sigma² I, all four legs in stance, no slip."""
+    n = t_ns.size
+    return FrontendTrack(
+        t_ns=t_ns,
+        legs=("FL", "FR", "RL", "RR"),
+        contact=np.ones((n, 4), dtype=bool),
+        slip=np.zeros((n, 4), dtype=bool),
+        leg_velocity_b=np.einsum("nji,nj->ni", R, v),
+        leg_velocity_cov_b=np.tile(np.eye(3) * sigma**2, (n, 1, 1)),
+    )
 
 
 def analytic_recording(
@@ -72,7 +76,7 @@ def analytic_recording(
     camera_rate: float | None = 30.0,
     T_b_c: np.ndarray | None = None,
     drop: tuple[float, float] | None = None,
-) -> tuple[Recording, LegInput]:
+) -> tuple[Recording, FrontendTrack]:
     """A Recording (IMU, empty joints, ground truth at the IMU rate, optional camera) and the
     matching exact leg input. ``drop`` removes IMU samples with t in [t0, t1) s (a gap)."""
     n = round(duration * rate) + 1
@@ -126,4 +130,4 @@ def analytic_recording(
         camera=cam,
         groundtruth=GroundTruthStream(t_ns=t_ns, position=p, quat=rot_to_quat(R), velocity=v),
     )
-    return rec, LegInput(t_ns, R, v)
+    return rec, leg_track(t_ns, R, v)

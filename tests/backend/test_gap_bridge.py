@@ -1,13 +1,11 @@
-"""The smoother's bridge over an IMU gap takes the legs' displacement (problem._leg_motion)."""
+"""The smoother's bridge over an IMU gap takes the legs' displacement (gaps.leg_motion)."""
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 
-from muse_graph.backend.problem import _leg_motion
-from muse_graph.geometry import rot_to_quat
+from muse_graph.backend.gaps import leg_motion
+from muse_graph.track import FrontendTrack
 
 
 def _turning_front(v_b: np.ndarray, yaw_rate: float, nan_at: int | None = None):
@@ -21,13 +19,24 @@ def _turning_front(v_b: np.ndarray, yaw_rate: float, nan_at: int | None = None):
     v = np.tile(v_b, (t_ns.size, 1))
     if nan_at is not None:
         v[nan_at] = np.nan
-    return SimpleNamespace(t_ns=t_ns, quat=rot_to_quat(R), leg_velocity_b=v)
+    n = t_ns.size
+    return FrontendTrack(
+        t_ns=t_ns,
+        legs=("FL",),
+        contact=np.ones((n, 1), dtype=bool),
+        slip=np.zeros((n, 1), dtype=bool),
+        leg_velocity_b=v,
+        leg_velocity_cov_b=np.tile(np.eye(3) * 1e-4, (n, 1, 1)),
+        R_wb=R,
+        p_w=np.zeros((n, 3)),
+        v_w=np.einsum("nij,nj->ni", R, v),
+    )
 
 
 def test_leg_motion_integrates_a_turning_walk() -> None:
     v_b, w = np.array([0.4, 0.1, 0.0]), 0.5
     front = _turning_front(v_b, w)
-    got = _leg_motion(front, 0, 1_000_000_000)
+    got = leg_motion(front, 0, 1_000_000_000)
     assert got is not None, "a fully covered span must give a displacement"
     # Closed form in the start frame: ∫ Rz(w t) v_b dt over 1 s.
     T = 1.0
@@ -39,5 +48,5 @@ def test_leg_motion_integrates_a_turning_walk() -> None:
 
 def test_leg_motion_refuses_spans_without_legs() -> None:
     front = _turning_front(np.array([0.4, 0.0, 0.0]), 0.0, nan_at=100)
-    assert _leg_motion(front, 0, 1_000_000_000) is None, "a stance-less sample must void it"
-    assert _leg_motion(None, 0, 1_000_000_000) is None, "no front end, no leg displacement"
+    assert leg_motion(front, 0, 1_000_000_000) is None, "a stance-less sample must void it"
+    assert leg_motion(None, 0, 1_000_000_000) is None, "no front end, no leg displacement"

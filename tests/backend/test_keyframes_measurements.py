@@ -10,6 +10,7 @@ from muse_graph.backend.keyframes import select_keyframes
 from muse_graph.backend.measurements import camera_at, leg_velocity_at
 from muse_graph.geometry import rot_to_rotvec, rotvec_to_rot
 from muse_graph.recording import CameraStream
+from muse_graph.track import FrontendTrack
 
 T_IMU = np.arange(0, 2_000_000_000, 4_000_000, dtype=np.int64)  # 2 s at 250 Hz
 
@@ -35,21 +36,33 @@ def test_gap_forces_keyframes_on_both_sides() -> None:
     assert 99 in kf and 100 in kf, "both samples around the gap must be keyframes"
 
 
-class _Leg:
-    def __init__(self) -> None:
-        n = T_IMU.size
-        self.t_ns = T_IMU
-        self.leg_velocity_b = np.tile([1.0, 0.0, 0.0], (n, 1))
-        self.leg_velocity_b[5:8] = [2.0, 0.0, 0.0]  # slipping samples read too fast
-        self.leg_velocity_b[100:110] = np.nan  # flight phase
-        self.leg_velocity_cov_b = np.tile(np.eye(3) * 0.01, (n, 1, 1))
-        self.contact = np.ones((n, 2), dtype=bool)
-        self.slip = np.zeros((n, 2), dtype=bool)
-        self.slip[5:8, 0] = True
+def _legs(
+    t_ns: np.ndarray, v_b: np.ndarray, cov: float, slip: np.ndarray | None = None
+) -> FrontendTrack:
+    """A two-leg track, both legs in stance, velocity samples v_b (N, 3) with covariance cov·I."""
+    n = t_ns.size
+    return FrontendTrack(
+        t_ns=t_ns,
+        legs=("L", "R"),
+        contact=np.ones((n, 2), dtype=bool),
+        slip=np.zeros((n, 2), dtype=bool) if slip is None else slip,
+        leg_velocity_b=v_b,
+        leg_velocity_cov_b=np.tile(np.eye(3) * cov, (n, 1, 1)),
+    )
+
+
+def _slipping_legs() -> FrontendTrack:
+    n = T_IMU.size
+    v = np.tile([1.0, 0.0, 0.0], (n, 1))
+    v[5:8] = [2.0, 0.0, 0.0]  # slipping samples read too fast
+    v[100:110] = np.nan  # flight phase
+    slip = np.zeros((n, 2), dtype=bool)
+    slip[5:8, 0] = True
+    return _legs(T_IMU, v, 0.01, slip)
 
 
 def test_leg_average_window_nan_and_slip_drop() -> None:
-    leg = _Leg()
+    leg = _slipping_legs()
     t_kf = T_IMU[[0, 25, 105]]
     m = leg_velocity_at(leg, t_kf, window_s=0.02)  # ±10 ms: 3 samples at the start, 5 inside
     assert m.n[0] == 3 and m.n[1] == 5, f"window sample counts {m.n}"
@@ -107,9 +120,7 @@ def test_transported_leg_average_is_exact_over_whole_cells() -> None:
     t = (T_IMU - T_IMU[0]) * 1e-9
     R, _, v = DEFAULT_MOTION.state(t)
     f_b = np.einsum("nji,j->ni", R, DEFAULT_MOTION.acc_w - G_W)
-    leg = _Leg()
-    leg.leg_velocity_b = np.einsum("nji,nj->ni", R, v)
-    leg.slip[:] = False
+    leg = _legs(T_IMU, np.einsum("nji,nj->ni", R, v), 0.01)
     tr = velocity_transport(T_IMU, f_b, R, gravity=9.81, gap_s=0.05)
     kf = np.arange(0, T_IMU.size, 25)
     want = leg.leg_velocity_b[kf]
@@ -137,12 +148,8 @@ def test_scatter_calibration_finds_the_samples_true_noise() -> None:
     R, _, v = DEFAULT_MOTION.state(t)
     f_b = np.einsum("nji,j->ni", R, DEFAULT_MOTION.acc_w - G_W)
     sigma = np.array([0.01, 0.01, 0.005])
-    leg = _Leg.__new__(_Leg)
-    leg.t_ns = t_ns
-    leg.leg_velocity_b = np.einsum("nji,nj->ni", R, v) + rng.normal(size=(t.size, 3)) * sigma
-    leg.leg_velocity_cov_b = np.tile(np.eye(3) * 0.03**2, (t.size, 1, 1))
-    leg.contact = np.ones((t.size, 2), dtype=bool)
-    leg.slip = np.zeros((t.size, 2), dtype=bool)
+    v_b = np.einsum("nji,nj->ni", R, v) + rng.normal(size=(t.size, 3)) * sigma
+    leg = _legs(t_ns, v_b, 0.03**2)
     tr = velocity_transport(t_ns, f_b, R, gravity=9.81, gap_s=0.05)
     kf = np.arange(0, t.size, 25)
     got = leg_velocity_at(leg, t_ns[kf], None, transport=tr, calibrate=True)

@@ -9,13 +9,13 @@ import pytest
 from gtsam.symbol_shorthand import B, V, X
 
 from muse_graph.backend import build_problem, run_smoother
-from muse_graph.backend.compare import run_all
 from muse_graph.backend.solvers import solve_batch, solve_isam2
 from muse_graph.config import BackendConfig, Config
 from muse_graph.frontend.pipeline import FilterPipeline
 from muse_graph.geometry import quat_to_rot
 from muse_graph.metrics import Trajectory, ate, nees
 from muse_graph.robot import load_robot
+from muse_graph.runner import run_estimators
 
 
 def _robot(rec):
@@ -42,7 +42,7 @@ def test_imu_only_from_rest_within_preintegration_error(sim) -> None:
 @pytest.fixture(scope="module")
 def noise_off_runs(sim):
     rec = sim("flat_trot", duration=10.0, noise=False)
-    return rec, run_all(rec, _robot(rec), Config(), outputs=["isam2", "batch"])
+    return rec, run_estimators(rec, Config(), ["filter", "isam2", "batch"])
 
 
 def test_noise_off_smoothers_recover_truth(noise_off_runs) -> None:
@@ -51,9 +51,9 @@ def test_noise_off_smoothers_recover_truth(noise_off_runs) -> None:
     for name in ("isam2", "batch"):
         rmse = ate(gt, cmp.trajectories[name], align="se3").stats["rmse"]
         assert rmse < 5e-3, f"{name}: noise-off ATE {rmse * 1e3:.2f} mm (limit 5 mm)"
-    assert set(cmp.trajectories) >= {"filter", "isam2", "batch", "groundtruth"}, "names"
-    n = cmp.t_ns.size
-    assert all(t.t_ns.size == n for k, t in cmp.trajectories.items() if k != "groundtruth"), (
+    assert set(cmp.trajectories) == {"filter", "isam2", "batch"}, "names"
+    t = rec.imu.t_ns
+    assert all(np.array_equal(tr.t_ns, t) for tr in cmp.trajectories.values()), (
         "filter and smoothers must share the IMU timestamps"
     )
 
@@ -63,7 +63,7 @@ def rocks_no_camera(sim):
     rec = sim("rocks_slippery_trot", duration=20.0).replace(camera=None)
     cfg = Config()
     cfg.backend.prior.source = "groundtruth"  # same world as the truth, for NEES
-    return rec, run_all(rec, _robot(rec), cfg, outputs=["isam2", "batch"])
+    return rec, run_estimators(rec, cfg, ["filter", "isam2", "batch"])
 
 
 def test_noisy_isam2_beats_filter_and_batch_tracks_isam2(rocks_no_camera) -> None:
@@ -107,8 +107,7 @@ def batch_nees_default(rec, camera: bool) -> float:
     cfg.backend.prior.source = "groundtruth"
     cfg.backend.prior.pos_sigma = float(np.sqrt(S[0, 0]))
     cfg.backend.prior.rot_sigma = float(np.sqrt(S[3, 3]))
-    cmp = run_all(rec, _robot(rec), cfg, outputs=["batch"])
-    kf = cmp.smoothers["batch"].to_trajectory(keyframes_only=True)
+    kf = run_estimators(rec, cfg, ["batch"]).runs["batch"].keyframes
     assert kf.covariances is not None, "batch keyframes must carry covariances"
     kf = Trajectory(kf.t_ns, kf.positions, kf.quats, covariances=kf.covariances + S, name="batch")
     return nees(Trajectory.from_groundtruth(rec), kf, kind="pose").mean
@@ -148,7 +147,7 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     bc = cfg.backend
     bc.covariances = False
-    problem = build_problem(rec, bc, fr, robot)
+    problem = build_problem(rec, bc, fr.track())
     graph = problem.graph()
     isam, _ = solve_isam2(problem, bc)
     batch = solve_batch(problem, bc)
