@@ -51,9 +51,7 @@ DEFAULT_MOTION = Motion(
 )
 
 
-def leg_track(
-    t_ns: np.ndarray, R: np.ndarray, v: np.ndarray, sigma: float = 0.02
-) -> FrontendTrack:
+def leg_track(t_ns: np.ndarray, R: np.ndarray, v: np.ndarray, sigma: float = 0.02) -> FrontendTrack:
     """A legs-only front-end track built from the truth: every sample has the exact base-frame
     velocity R_wbᵀ v_w with covariance sigma² I, all four legs in stance, no slip."""
     n = t_ns.size
