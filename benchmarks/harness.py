@@ -1,8 +1,10 @@
 """Run every estimator of the issue-8 benchmark on one Recording with the same contact decisions.
 
-Ours (camera alone, the MUSE filter, the GTSAM smoothers) run from a shipped config exactly as
-``muse-graph run`` would; the GTSAM 4.3 legged peers get the filter's contact flags (and, when
-the config detects slip, its slip flags) through :func:`muse_graph.peers.run_gtsam_legged`.
+Every row runs through the estimator runner (:func:`muse_graph.runner.run_estimators`) from a
+shipped config, exactly as ``muse-graph run`` would: camera alone, the MUSE filter, the GTSAM
+smoothers, and the GTSAM 4.3 legged peers on the filter's contact flags (and, when the config
+detects slip, its slip flags). The ``_nobias`` peer rows are harness-only: the same peers with
+``peers.rest_bias_s=0``, reusing the filter's result.
 Every number is :func:`muse_graph.evaluation.score`, i.e. the documented metrics.json values.
 """
 
@@ -15,10 +17,12 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from muse_graph.backend import SmootherResult
 from muse_graph.config import PEER_KINDS, Config, PeersConfig, config_from_dict, load_config
 from muse_graph.evaluation import score
 from muse_graph.frontend import FilterPipeline, FilterResult
 from muse_graph.metrics import Trajectory
+from muse_graph.peers import PeerResult
 from muse_graph.recording import Recording
 from muse_graph.runner import (
     SMOOTHER_NAMES,
@@ -152,7 +156,7 @@ def run_filter(cfg: Config, rec: Recording, robot: Any) -> FilterResult:
 
 def run_smoother_output(
     cfg: Config, rec: Recording, robot: Any, fr: FilterResult, solver: str
-) -> dict[str, Any]:
+) -> dict[str, SmootherResult]:
     """The back end's results of one solver (isam2 gives isam2 and isam2_online)."""
     return smoother_results(rec, cfg, fr, solver)
 
@@ -164,7 +168,7 @@ def run_peer(
     fr: FilterResult,
     use_slip: bool,
     params: dict[str, Any] | None = None,
-) -> Any:
+) -> PeerResult:
     """One GTSAM legged peer on the filter's contact flags (and slip flags when ``use_slip``);
     ``params``: further ``peers:`` settings."""
     settings = PeersConfig(**{**(params or {}), "rest_bias_s": peer.rest_bias_s})

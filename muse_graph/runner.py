@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from muse_graph.config import ESTIMATORS, PEER_KINDS, Config, PeersConfig
-from muse_graph.errors import MuseGraphError
+from muse_graph.errors import ConfigError, MuseGraphError
 from muse_graph.metrics import Trajectory
 from muse_graph.recording import Recording, transform_from_yaml
 
@@ -133,7 +133,7 @@ def run_estimators(
     wanted = list(cfg.estimators if names is None else names)
     unknown = [n for n in wanted if n not in ESTIMATORS]
     if unknown:
-        raise MuseGraphError(f"unknown estimator(s) {unknown} (known: {', '.join(ESTIMATORS)})")
+        raise ConfigError(f"unknown estimator(s) {unknown} (known: {', '.join(ESTIMATORS)})")
     if robot is None:
         robot, rec = resolve_robot(cfg, rec)
     step = step or (lambda _desc: None)
