@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 from muse_graph.config import load_config
-from muse_graph.experiment import load_input, run_experiment
+from muse_graph.run.experiment import load_input, run_experiment
 
 ROOT = Path(__file__).resolve().parents[1]
 

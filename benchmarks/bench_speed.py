@@ -68,7 +68,7 @@ def prepare(workdir: Path, scenario: str, duration: float, config: str) -> float
     sequence duration, s."""
     from benchmarks.harness import run_filter
     from muse_graph.config import Config, load_config
-    from muse_graph.experiment import resolve_robot
+    from muse_graph.run.experiment import resolve_robot
     from muse_graph.simulate.cache import cached_simulate
 
     cfg = load_config(ROOT / "configs" / config) if config != "default" else Config()

@@ -1,11 +1,11 @@
 """Run every estimator of the issue-8 benchmark on one Recording with the same contact decisions.
 
-Every row runs through the estimator runner (:func:`muse_graph.runner.run_estimators`) from a
+Every row runs through the estimator runner (:func:`muse_graph.run.runner.run_estimators`) from a
 shipped config, exactly as ``muse-graph run`` would: camera alone, the MUSE filter, the GTSAM
 smoothers, and the GTSAM 4.3 legged peers on the filter's contact flags (and, when the config
 detects slip, its slip flags). The ``_nobias`` peer rows are harness-only: the same peers with
 ``peers.rest_bias_s=0``, reusing the filter's result.
-Every number is :func:`muse_graph.evaluation.score`, i.e. the documented metrics.json values.
+Every number is :func:`muse_graph.run.evaluation.score`, i.e. the documented metrics.json values.
 """
 
 from __future__ import annotations
@@ -19,12 +19,12 @@ from typing import Any
 
 from muse_graph.backend import SmootherResult
 from muse_graph.config import PEER_KINDS, Config, PeersConfig, config_from_dict, load_config
-from muse_graph.evaluation import score
 from muse_graph.frontend import FilterPipeline, FilterResult
 from muse_graph.metrics import Trajectory
 from muse_graph.peers import PeerResult
 from muse_graph.recording import Recording
-from muse_graph.runner import (
+from muse_graph.run.evaluation import score
+from muse_graph.run.runner import (
     SMOOTHER_NAMES,
     peer_result,
     resolve_robot,

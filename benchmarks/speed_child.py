@@ -35,8 +35,8 @@ def measure(workdir: Path, estimator: str, config: str) -> dict[str, Any]:
 
     from benchmarks.harness import PEER_BY_NAME, ROOT, run_filter, run_peer, run_smoother_output
     from muse_graph.config import Config, load_config
-    from muse_graph.experiment import resolve_robot
     from muse_graph.metrics import Trajectory
+    from muse_graph.run.experiment import resolve_robot
 
     cfg = load_config(ROOT / "configs" / config) if config != "default" else Config()
     with open(workdir / "rec.pkl", "rb") as f:

@@ -9,12 +9,12 @@ from pathlib import Path
 from typing import Any
 
 from muse_graph.config import Config, config_from_dict, load_config
-from muse_graph.experiment import RunResult, run_experiment
 from muse_graph.plots import DOUBLE_WIDTH_IN, new_figure, paper_style, plot_xyz_with_tables
 from muse_graph.recording import Recording
-from muse_graph.results import ESTIMATOR_METRIC_KEYS, atomic_run_dir
-from muse_graph.run_figures import fig2_tables, xyz_series
-from muse_graph.tables import csv_table, markdown_table, rows_of_runs
+from muse_graph.run.experiment import RunResult, run_experiment
+from muse_graph.run.figures import fig2_tables, xyz_series
+from muse_graph.run.results import ESTIMATOR_METRIC_KEYS, atomic_run_dir
+from muse_graph.run.tables import csv_table, markdown_table, rows_of_runs
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"

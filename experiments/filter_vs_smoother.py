@@ -12,7 +12,7 @@ from pathlib import Path
 from experiments._study import Study, StudyResult, cli, study_config
 from muse_graph.config import config_from_dict
 from muse_graph.plots import DOUBLE_WIDTH_IN, new_figure, paper_style, plot_metric_bars
-from muse_graph.tables import COLUMNS
+from muse_graph.run.tables import COLUMNS
 
 SCENARIOS = ("static", "flat_trot", "stairs_crawl", "rocks_slippery_trot", "long_trot")
 ESTIMATORS = ["filter", "isam2", "batch", "fixed_lag"]

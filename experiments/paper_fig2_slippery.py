@@ -15,7 +15,7 @@ from typing import Any
 
 from experiments._study import Study, StudyResult, cli, fig2_figure, study_config
 from muse_graph.config import config_from_dict
-from muse_graph.experiment import load_input
+from muse_graph.run.experiment import load_input
 
 CONFIGS = ("rocks_slippery", "rocks_slippery_no_camera", "rocks_slippery_no_camera_no_slip")
 

@@ -48,7 +48,7 @@ from muse_graph.io.commands import convert_cmd, inspect_cmd  # noqa: E402
 app.command("inspect")(inspect_cmd)
 app.command("convert")(convert_cmd)
 
-from muse_graph.run_cli import compare_cmd, run_cmd  # noqa: E402
+from muse_graph.run.cli import compare_cmd, run_cmd  # noqa: E402
 
 app.command("run")(run_cmd)
 app.command("compare")(compare_cmd)

@@ -34,7 +34,7 @@ ROOT = next(p for p in [Path.cwd(), *Path.cwd().parents] if (p / "experiments").
 sys.path.insert(0, str(ROOT))
 
 from experiments import paper_fig2_slippery
-from muse_graph.tables import markdown_table
+from muse_graph.run.tables import markdown_table
 
 result = paper_fig2_slippery.run(
     ROOT / OUT, duration=DURATION, force=True, slippery_start=SLIPPERY_START

@@ -156,7 +156,7 @@ def _extrinsic(T: Transform, what: str) -> F64:
     if isinstance(T, str):
         raise SmootherError(
             f"{what} is the URDF frame {T!r}: resolve the robot's frames before smoothing "
-            "(muse_graph.runner.resolve_robot)"
+            "(muse_graph.run.runner.resolve_robot)"
         )
     return np.asarray(T, dtype=float).reshape(4, 4)
 

@@ -18,10 +18,10 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from muse_graph.results import read_metrics
+from muse_graph.run.results import read_metrics
+from muse_graph.run.tables import COLUMNS
 from muse_graph.sweep.plan import RunPoint
 from muse_graph.sweep.runner import is_finished
-from muse_graph.tables import COLUMNS
 
 STATS = ("mean", "std", "min", "max")
 RUNTIME_KEYS = ("runtime_s", "realtime_factor", "compile_s")

@@ -34,9 +34,9 @@ def sweep_cmd(
     """Run a parameter grid over recordings and seeds; finished runs are skipped (resumable)."""
     from rich.table import Table
 
+    from muse_graph.run.tables import table_console
     from muse_graph.sweep.aggregate import short_names, summary_cells, value_text
     from muse_graph.sweep.driver import run_sweep
-    from muse_graph.tables import table_console
 
     res = run_sweep(
         sweep,

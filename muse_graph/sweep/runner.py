@@ -57,7 +57,7 @@ def is_finished(run_dir: Path) -> bool:
 
 def _recording(config: Any) -> Recording:
     """The config's recording, from this process's small cache when a recent run used it."""
-    from muse_graph.experiment import load_input
+    from muse_graph.run.experiment import load_input
 
     key = canonical_json(config.dataset.model_dump(mode="json"))
     with _cache_lock:
@@ -88,7 +88,7 @@ def execute_run(run_id: str, config: dict[str, Any], run_dir: str) -> RunOutcome
     Returns a :class:`RunOutcome`; exceptions of the run become a "failed" outcome.
     """
     from muse_graph.config import config_from_dict
-    from muse_graph.experiment import run_experiment
+    from muse_graph.run.experiment import run_experiment
 
     out = Path(run_dir)
     worker = f"{socket.gethostname()}:{os.getpid()}"

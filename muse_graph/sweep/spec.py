@@ -33,7 +33,7 @@ from pydantic import BaseModel, Field, ValidationError, field_validator, model_v
 
 from muse_graph.config import ESTIMATORS, SimulateConfig, StrictModel, yaml_load
 from muse_graph.errors import ConfigError
-from muse_graph.results import ESTIMATOR_METRIC_KEYS
+from muse_graph.run.results import ESTIMATOR_METRIC_KEYS
 
 DEFAULT_METRICS = ("ate_trans_rmse_m", "ate_rot_rmse_deg", "rpe_trans_rmse_m", "drift_pct")
 

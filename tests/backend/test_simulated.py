@@ -15,7 +15,7 @@ from muse_graph.frontend.pipeline import FilterPipeline
 from muse_graph.geometry import quat_to_rot
 from muse_graph.metrics import Trajectory, ate, nees
 from muse_graph.robot import load_robot
-from muse_graph.runner import run_estimators
+from muse_graph.run.runner import run_estimators
 
 
 def _robot(rec):

@@ -25,7 +25,7 @@ from benchmarks.harness import (
     variant_config,
 )
 from benchmarks.speed_child import _status_mb
-from muse_graph.experiment import resolve_robot
+from muse_graph.run.experiment import resolve_robot
 
 FLAT = VARIANTS[-1]
 ROCKS_OFF_SLIP = next(v for v in VARIANTS if not v.camera and v.slip)

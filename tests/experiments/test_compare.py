@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from muse_graph.compare import load_comparison, write_bar_chart
 from muse_graph.errors import ConfigError
-from muse_graph.results import metrics_document, write_metrics
+from muse_graph.run.compare import load_comparison, write_bar_chart
+from muse_graph.run.results import metrics_document, write_metrics
 
 ROOT = Path(__file__).resolve().parents[2]
 

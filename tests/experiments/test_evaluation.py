@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from muse_graph.config import EvaluationConfig
-from muse_graph.evaluation import score, settings
 from muse_graph.geometry import quat_multiply, rot_to_quat, rotvec_to_rot
 from muse_graph.metrics import Trajectory
+from muse_graph.run.evaluation import score, settings
 
 
 def _gt(n: int = 1001, rate: float = 100.0) -> Trajectory:

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from muse_graph.errors import ConfigError
-from muse_graph.results import (
+from muse_graph.run.results import (
     ESTIMATOR_METRIC_KEYS,
     TOP_LEVEL_KEYS,
     atomic_run_dir,

@@ -15,10 +15,10 @@ import pytest
 from matplotlib.collections import PolyCollection
 
 from muse_graph.config import config_from_dict, load_config
-from muse_graph.experiment import NO_GT_WARNING, RunResult, run_experiment
 from muse_graph.metrics import Trajectory
 from muse_graph.plots import label_of, paper_style
-from muse_graph.run_figures import build_run_figures
+from muse_graph.run.experiment import NO_GT_WARNING, RunResult, run_experiment
+from muse_graph.run.figures import build_run_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 BIN = ROOT / ".venv" / "bin"
@@ -175,7 +175,7 @@ def test_run_without_groundtruth_writes_trajectories_only(
 def test_interrupted_run_leaves_nothing(
     sim: Callable[..., Any], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import muse_graph.run_figures as rf
+    import muse_graph.run.figures as rf
 
     def interrupt(*_a: Any, **_k: Any) -> None:
         raise KeyboardInterrupt  # as if Ctrl-C arrived while the figures were being written

@@ -14,7 +14,7 @@ from typing import Any
 
 import pytest
 
-import muse_graph.experiment as experiment
+import muse_graph.run.experiment as experiment
 from tests.faults.helpers import assert_completes, run_cli, write_config
 
 ROOT = Path(__file__).resolve().parents[2]

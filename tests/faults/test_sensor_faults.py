@@ -61,7 +61,7 @@ def flat15(sim: Callable[..., Any]) -> Any:
 
 def reference_run(cfg: Path, data: Path, out: Path, overrides: list[str]) -> Path:
     """A reference run (library call, quiet): the run folder."""
-    from muse_graph.experiment import run_experiment
+    from muse_graph.run.experiment import run_experiment
 
     run_experiment(cfg, data=data, out=out, overrides=overrides, quiet=True)
     return out

@@ -14,7 +14,7 @@ import yaml
 from sweep_helpers import ACC_KEY, without_runtime, write_sweep
 
 from muse_graph.config import load_config
-from muse_graph.experiment import run_experiment
+from muse_graph.run.experiment import run_experiment
 from muse_graph.sweep.driver import SweepResult, read_log, run_sweep
 
 VALUES = [0.03, 0.5]

@@ -8,8 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from muse_graph.errors import ConfigError
-from muse_graph.results import ESTIMATOR_METRIC_KEYS, read_metrics
-from muse_graph.tables import csv_table, markdown_table, rows_of_runs
+from muse_graph.run.results import ESTIMATOR_METRIC_KEYS, read_metrics
+from muse_graph.run.tables import csv_table, markdown_table, rows_of_runs
 
 
 @dataclass(frozen=True)
@@ -66,7 +66,7 @@ def write_bar_chart(
 ) -> list[Path]:
     """Bars of ``key`` per run and estimator, saved as ``stem.png`` / ``stem.pdf``."""
     from muse_graph.plots import COLUMN_WIDTH_IN, new_figure, paper_style, plot_metric_bars
-    from muse_graph.tables import COLUMNS
+    from muse_graph.run.tables import COLUMNS
 
     if key not in ESTIMATOR_METRIC_KEYS:
         raise ConfigError(

@@ -20,10 +20,10 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from muse_graph.config import PEER_KINDS, Config, load_config
 from muse_graph.errors import ConfigError, DataError
-from muse_graph.evaluation import score, settings
 from muse_graph.metrics import Trajectory
 from muse_graph.recording import Meta, Recording, transform_to_yaml
-from muse_graph.results import (
+from muse_graph.run.evaluation import score, settings
+from muse_graph.run.results import (
     atomic_run_dir,
     check_out_dir,
     default_out_dir,
@@ -31,19 +31,19 @@ from muse_graph.results import (
     write_config,
     write_metrics,
 )
-from muse_graph.runner import (
+from muse_graph.run.runner import (
     EstimatorRun,
     needs_filter,
     resolve_robot,
     run_estimators,
     solvers_of,
 )
+from muse_graph.run.tables import metrics_table, table_console
 from muse_graph.sanitize import InputPolicy, check_recording
-from muse_graph.tables import metrics_table, table_console
 
 if TYPE_CHECKING:
     from muse_graph.frontend import FilterResult
-    from muse_graph.run_figures import ContactData
+    from muse_graph.run.figures import ContactData
 
 __all__ = ["EstimatorRun", "RunResult", "load_input", "resolve_robot", "run_experiment"]
 
@@ -279,7 +279,7 @@ def run_experiment(
             write_metrics(tmp, doc)
             if cfg.outputs.figures:
                 step("figures")
-                from muse_graph.run_figures import make_run_figures
+                from muse_graph.run.figures import make_run_figures
 
                 made = make_run_figures(
                     tmp / "figures",
@@ -316,7 +316,7 @@ def _n_stages(cfg: Config) -> int:
 def _contact_data(fr: FilterResult | None, rec: Recording) -> ContactData | None:
     if fr is None:
         return None
-    from muse_graph.run_figures import ContactData
+    from muse_graph.run.figures import ContactData
 
     feet = rec.feet
     gt_t = gt_slip = gt_contact = None

@@ -1,6 +1,6 @@
 """The one estimator runner: a Recording, a Config and estimator names -> trajectories, timings.
 
-``muse-graph run`` (muse_graph.experiment), the benchmark harness and the tests all call
+``muse-graph run`` (muse_graph.run.experiment), the benchmark harness and the tests all call
 :func:`run_estimators`. The camera runs alone; the MUSE filter runs whenever it, a smoother or
 a GTSAM peer is asked for, since the smoothers and the peers use its contact (and slip)
 decisions; the smoothers take its :class:`~muse_graph.track.FrontendTrack`. Each estimator's

@@ -40,7 +40,7 @@ def run_cmd(
         raise typer.Exit()
     if config is None:
         raise ConfigError("run needs a CONFIG file (or --help-config)")
-    from muse_graph.experiment import run_experiment
+    from muse_graph.run.experiment import run_experiment
 
     run_experiment(config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet)
 
@@ -61,8 +61,8 @@ def compare_cmd(
     ] = "ate_trans_rmse_m",
 ) -> None:
     """One table of every estimator across several run folders."""
-    from muse_graph.compare import load_comparison, write_bar_chart
-    from muse_graph.tables import rich_rows_table, table_console
+    from muse_graph.run.compare import load_comparison, write_bar_chart
+    from muse_graph.run.tables import rich_rows_table, table_console
 
     comp = load_comparison(dirs)
     table_console().print(rich_rows_table(comp.rows))
