@@ -3,8 +3,9 @@
 Each takes a :class:`~muse_graph.backend.problem.Problem` and returns SmootherResults. An
 indeterminant linear system (GTSAM raises RuntimeError "... (Symbol: b0)") is reported with the
 keyframe time and keys; with ``recover`` weak priors are added on that keyframe's variables and
-the solve is retried, which is sound because the priors are far weaker than any measurement and
-only remove the unobservable directions; otherwise a SmootherError stops the run.
+the solve is retried (one loop for all three, :func:`with_recovery`), which is sound because the
+priors are far weaker than any measurement and only remove the unobservable directions;
+otherwise a SmootherError stops the run.
 """
 
 from __future__ import annotations
