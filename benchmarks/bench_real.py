@@ -29,22 +29,23 @@ from typing import Any
 import numpy as np
 
 from benchmarks.convert_go1 import default_source, load_go1
-from benchmarks.harness import commit_label, run_filter, run_smoother_output
-from muse_graph.baselines import camera_smoothed_trajectory
+from benchmarks.harness import commit_label
 from muse_graph.config import ESTIMATORS, Config, config_from_dict
 from muse_graph.errors import MuseGraphError
-from muse_graph.evaluation import score
-from muse_graph.experiment import SMOOTHER_NAMES, load_input, resolve_robot
 from muse_graph.frontend import FilterResult
 from muse_graph.metrics import Trajectory, ate
 from muse_graph.peers import run_gtsam_legged
 from muse_graph.recording import Recording
+from muse_graph.run.evaluation import score
+from muse_graph.run.experiment import load_input
+from muse_graph.run.runner import PEER_NAMES, resolve_robot, run_estimators
 from muse_graph.sanitize import InputPolicy, check_recording
 
 ROOT = Path(__file__).resolve().parents[1]
 ICUB = ROOT / "data" / "icub_com_sinusoid"
 PEER_KINDS = ("ekf", "iekf")
 SPEED_WINDOW_S = 0.1
+OURS = tuple(n for n in ESTIMATORS if n not in PEER_NAMES)  # the peers run on their own contact
 Outcome = dict[str, Trajectory | str]  # name -> trajectory, or why there is none
 
 
@@ -62,34 +63,30 @@ def _try(fn: Callable[..., Any], *args: Any) -> Any:
 
 
 def run_all(cfg: Config, rec: Recording) -> tuple[Outcome, FilterResult | None, Recording]:
-    """Every estimator of ESTIMATORS and the peers on ``rec``; the filter result; the recording
-    as the estimators saw it (sanitised, robot resolved)."""
+    """Ours through the runner (a failure is a table entry) and the peers on their own
+    force-threshold contact; the filter result; the recording as the estimators saw it
+    (sanitised, robot resolved)."""
     rec, _ = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
     robot, rec = resolve_robot(cfg, rec)
-    out: Outcome = {}
+    ours = list(OURS)
     has_cam = rec.camera is not None and len(rec.camera) > 1
-    T_b_c = np.asarray(rec.meta.T_b_c)
-    out["camera"] = Trajectory.from_camera(rec, T_b_c=T_b_c) if has_cam else "no camera"
-    out["camera_smoothed"] = (
-        camera_smoothed_trajectory(rec, cfg.baselines.camera_smoothed_window_s, T_b_c)
-        if has_cam
-        else "no camera"
-    )
-    fr = _try(run_filter, cfg, rec, robot)
-    if isinstance(fr, str):
-        out.update(dict.fromkeys(("filter", *SMOOTHER_NAMES), f"{fr} (filter)"))
-        fr = None
+    if not has_cam:
+        ours = [n for n in ours if not n.startswith("camera")]
+    est = _try(lambda: run_estimators(rec, cfg, ours, robot=robot, keep_going=True))
+    out: Outcome = {}
+    fr: FilterResult | None = None
+    if isinstance(est, str):
+        out.update(dict.fromkeys(ours, est))
     else:
-        out["filter"] = fr.to_trajectory()
-        for solver in ("isam2", "batch", "fixed_lag"):
-            res = _try(run_smoother_output, cfg, rec, robot, fr, solver)
-            names = ("isam2", "isam2_online") if solver == "isam2" else (solver,)
-            for n in names:
-                out[n] = res if isinstance(res, str) else res[n].to_trajectory()
+        fr = est.filter
+        out.update(est.trajectories)
+        out.update({n: f"failed: {msg}" for n, msg in est.failures.items()})
+    if not has_cam:
+        out.update({"camera": "no camera", "camera_smoothed": "no camera"})
     for kind in PEER_KINDS:
         peer = _try(run_gtsam_legged, rec, robot, None, kind)
         out[f"gtsam_{kind}"] = peer if isinstance(peer, str) else peer.to_trajectory()
-    order = [*ESTIMATORS, *(f"gtsam_{k}" for k in PEER_KINDS)]
+    order = [*OURS, *(f"gtsam_{k}" for k in PEER_KINDS)]
     return {n: out[n] for n in order if n in out}, fr, rec
 
 

@@ -17,10 +17,10 @@ from muse_graph.baselines import (
 )
 from muse_graph.config import config_from_dict
 from muse_graph.errors import ConfigError
-from muse_graph.experiment import run_experiment
 from muse_graph.geometry import pose_to_matrix, quat_to_rot, rot_to_quat, rotvec_to_rot
 from muse_graph.metrics import MetricsError, Trajectory, ate
 from muse_graph.recording import CameraStream, ImuStream, JointStream, Meta, Recording
+from muse_graph.run.experiment import run_experiment
 
 T_B_C = pose_to_matrix(np.array([0.3, -0.05, 0.12]), rot_to_quat(rotvec_to_rot([1.2, -0.4, 0.3])))
 

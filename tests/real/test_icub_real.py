@@ -24,8 +24,8 @@ import pytest
 
 from muse_graph.backend.errors import SmootherError
 from muse_graph.config import config_from_dict
-from muse_graph.experiment import RunResult, run_experiment
 from muse_graph.io import load_recording
+from muse_graph.run.experiment import RunResult, run_experiment
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
 
