@@ -95,6 +95,11 @@ class SimulateConfig(StrictModel):
         None, gt=0, description="length of the recording, s; default: the scenario's own length"
     )
     noise: bool = Field(True, description="false makes every sensor ideal (no noise, bias, drift)")
+    realism: Literal["off", "nominal", "harsh"] = Field(
+        "nominal",
+        description="simulator realism (issue 16): off (the estimators' own model, ideal clocks), "
+        "nominal or harsh; single effects by name under options (see simulate --help)",
+    )
     options: dict[str, Any] = Field(
         default_factory=dict,
         description="further simulator options by name, e.g. {slippery_start: 1.5} "

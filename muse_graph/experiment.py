@@ -136,7 +136,8 @@ def load_input(
     from muse_graph.simulate.cache import cached_simulate
 
     make = cached_simulate if sim.cache else simulate
-    return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options)
+    options = {"realism": sim.realism, **sim.options}
+    return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **options)
 
 
 def resolve_robot(cfg: Config, rec: Recording) -> tuple[RobotModel, Recording]:

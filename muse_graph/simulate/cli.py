@@ -24,6 +24,14 @@ def _help() -> str:
         + ".",
         "--noise off makes every sensor ideal: no white noise, no bias, no camera drift, "
         "no dropouts.",
+        "--realism off|nominal|harsh (default nominal, issue 16) makes the simulated robot differ "
+        "from the estimators' model: link lengths, encoder offsets, rolling feet, separate "
+        "jittered clocks with latency, gaps and stale bursts, IMU scale and misalignment, "
+        "force bias, correlated camera errors, wrong extrinsics. It is independent of --noise: "
+        "--noise off --realism nominal keeps every realism effect; --realism off is the "
+        "estimators' own model (the recordings before issue 16, bit for bit). Each effect is a "
+        "key of the (realism) section below, settable alone with --set; its value per level and "
+        "its source are in its description.",
         "Options for --set KEY=VALUE (SI units; VALUE is YAML, e.g. lever_arm=[0.1,0,0] or "
         "camera_dropouts=[[10,12]]):",
     ]
@@ -48,6 +56,9 @@ def simulate_cmd(
         str, typer.Option("--storage", help="ROS 2 storage: mcap or sqlite3")
     ] = "mcap",
     noise: Annotated[str, typer.Option("--noise", help="on, or off for ideal sensors")] = "on",
+    realism: Annotated[
+        str, typer.Option("--realism", help="off, nominal or harsh (see below)")
+    ] = "nominal",
     set_: Annotated[
         list[str] | None,
         typer.Option("--set", help="override a simulator option, KEY=VALUE (repeatable)"),
@@ -58,7 +69,9 @@ def simulate_cmd(
 
     if noise not in ("on", "off"):
         raise ConfigError(f"--noise must be on or off, got {noise!r}")
-    options: dict[str, Any] = {}
+    if realism not in ("off", "nominal", "harsh"):
+        raise ConfigError(f"--realism must be off, nominal or harsh, got {realism!r}")
+    options: dict[str, Any] = {"realism": realism}
     for item in set_ or []:
         keys, value = parse_override(item)
         if len(keys) != 1:
@@ -70,7 +83,7 @@ def simulate_cmd(
     save_recording(rec, out, format, storage)
     typer.echo(
         f"wrote {out} ({format}{', ' + storage if format == 'ros2' else ''}): {scenario}, "
-        f"{rec.duration_s:.2f} s, seed {seed}, noise {noise}"
+        f"{rec.duration_s:.2f} s, seed {seed}, noise {noise}, realism {options['realism']}"
     )
 
 

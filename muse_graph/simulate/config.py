@@ -15,6 +15,7 @@ from pydantic import Field, ValidationError
 
 from muse_graph.config import StrictModel
 from muse_graph.errors import ConfigError
+from muse_graph.simulate.realism import RealismConfig
 
 Vec3 = tuple[float, float, float]
 DEG = math.pi / 180.0
@@ -197,6 +198,7 @@ class SimConfig(StrictModel):
     gait: GaitConfig = Field(default_factory=GaitConfig)
     motion: MotionConfig = Field(default_factory=MotionConfig)
     terrain: TerrainConfig = Field(default_factory=TerrainConfig)
+    realism: RealismConfig = Field(default_factory=RealismConfig)
 
 
 SECTIONS: tuple[str, ...] = (
@@ -207,6 +209,7 @@ SECTIONS: tuple[str, ...] = (
     "gait",
     "motion",
     "terrain",
+    "realism",
 )
 TOP_LEVEL: tuple[str, ...] = ("duration", "start_time_ns", "robot")
 

@@ -23,11 +23,21 @@ from muse_graph.recording import (
     Recording,
 )
 from muse_graph.robot import RobotModel, load_robot
+from muse_graph.simulate.clocks import Delivery, clock_active, deliver, ideal
 from muse_graph.simulate.config import SimConfig, apply_options
+from muse_graph.simulate.effects import REALISM_STREAMS, Draws
 from muse_graph.simulate.feet import LegPlan, plan_feet
 from muse_graph.simulate.forces import contact_forces, joint_torques
 from muse_graph.simulate.kinematics import joint_trajectory, solve_ik
+from muse_graph.simulate.realism import is_off, meta_dict, resolve
 from muse_graph.simulate.scenarios import scenario_config
+from muse_graph.simulate.sensor_effects import (
+    camera_effects,
+    driver_dq,
+    force_effects,
+    imu_effects,
+    tracking_kept,
+)
 from muse_graph.simulate.sensors import (
     G_W,
     CameraDrift,
@@ -47,7 +57,18 @@ from muse_graph.simulate.trajectory import (
 
 F64 = NDArray[np.float64]
 
-_STREAMS = ("terrain", "slip", "imu", "encoders", "feet", "camera", "drift", "groundtruth")
+# spawn order: appending names keeps every earlier stream's numbers (realism off = old bits)
+_STREAMS = (
+    "terrain",
+    "slip",
+    "imu",
+    "encoders",
+    "feet",
+    "camera",
+    "drift",
+    "groundtruth",
+    *REALISM_STREAMS,
+)
 
 
 @dataclass(frozen=True)
@@ -136,55 +157,36 @@ def simulate(
 
 
 def record(world: World, scenario: str, seed: int, noise: bool) -> Recording:
-    """Sensor streams of a World as a Recording (see data/README.md for each stream's model)."""
+    """Sensor streams of a World as a Recording (see data/README.md for each stream's model).
+
+    Realism (``world.config.realism``) changes the true robot, feet, clocks and sensors; the
+    meta keeps the nominal robot and transforms. Realism off is today's model bit for bit.
+    """
     cfg = world.config
-    robot = world.robot
     seqs = dict(zip(_STREAMS, np.random.SeedSequence(seed).spawn(len(_STREAMS)), strict=True))
+    r = resolve(cfg.realism)
+    real = not is_off(r)
+    fx = Draws.draw(world, seqs, r) if real else None
     t_start = cfg.start_time_ns
     R_b_imu = euler_to_rot(np.array(cfg.imu.imu_rotation_rpy))
     r_imu = np.array(cfg.imu.lever_arm, dtype=float)
     T_b_imu = _transform(R_b_imu, r_imu)
     T_b_c = camera_mount(cfg)
-
-    # --- encoders, feet: IK of the planned feet, derivatives by finite differences of q(t)
-    ecfg = cfg.encoders
-    te_ns, te = sample_times(ecfg.encoder_rate, cfg.duration)
-    h = 0.05 / ecfg.encoder_rate  # 5-point stencil spans ±0.1 sample: clear of every switch
-    q, dq, ddq = joint_trajectory(robot, world.foot_targets_b, te, _standing_q(world), h)
-    st_e = world.trajectory.state(te)
-    w = np.stack([plan.load_weight(te, cfg.gait.load_time) for plan in world.feet], axis=1)
-    f_w = contact_forces(st_e, w, robot.total_mass)
-    f_b = np.einsum("nji,nlj->nli", st_e.R, f_w)
-    tau = joint_torques(robot, q, dq, ddq, f_b, st_e)
-    labels = [plan.evaluate(te) for plan in world.feet]
-    contact = np.stack([lab[2] for lab in labels], axis=1)
-    slip = np.stack([lab[3] for lab in labels], axis=1)
-    jm = robot.joint_map(robot.joint_names)
-    r_enc = _rng(seqs, "encoders", noise)
-    n_e, n_j = te.size, len(robot.joint_names)
-    joints = JointStream(
-        t_ns=t_start + te_ns,
-        names=robot.joint_names,
-        q=jm.from_q(q) + white(r_enc, (n_e, n_j), ecfg.q_noise),
-        dq=jm.from_v(dq) + white(r_enc, (n_e, n_j), ecfg.dq_noise),
-        tau=jm.from_v(tau) + white(r_enc, (n_e, n_j), ecfg.tau_noise),
-    )
-    feet = FeetStream(
-        t_ns=t_start + te_ns,
-        legs=robot.legs,
-        force=f_b + white(_rng(seqs, "feet", noise), f_b.shape, ecfg.force_noise),
-        gt_contact=contact,
-        gt_slip=slip,
-    )
+    joints, feet = _legs(world, seqs, noise, t_start, fx)
 
     # --- IMU
     icfg = cfg.imu
     ti_ns, ti = sample_times(icfg.imu_rate, cfg.duration)
-    acc, gyro = ideal_imu(world.trajectory.state(ti), R_b_imu, r_imu)
+    T_imu = T_b_imu if fx is None else fx.T_b_imu
+    acc, gyro = ideal_imu(world.trajectory.state(ti), T_imu[:3, :3], T_imu[:3, 3])
+    if fx is not None:
+        acc, gyro = imu_effects(fx.rng("imu_fx"), ti, acc, gyro, _touchdowns(world), r)
     wa, ba, wg, bg = imu_errors(_rng(seqs, "imu", noise), ti.size, icfg)
-    imu = ImuStream(t_ns=t_start + ti_ns, acc=acc + ba + wa, gyro=gyro + bg + wg)
+    acc, gyro = acc + ba + wa, gyro + bg + wg
+    d = _deliver(fx, "clock_imu", ti, ti_ns, np.ones(ti.size, dtype=bool), 0.0)
+    imu = ImuStream(t_ns=t_start + d.t_ns, acc=acc[d.idx], gyro=gyro[d.idx])
 
-    # --- ground truth
+    # --- ground truth (the reference clock: never affected by realism)
     gcfg = cfg.groundtruth
     tg_ns, tg = sample_times(gcfg.groundtruth_rate, cfg.duration)
     st_g = world.trajectory.state(tg)
@@ -198,18 +200,106 @@ def record(world: World, scenario: str, seed: int, noise: bool) -> Recording:
     gt = GroundTruthStream(t_ns=t_start + tg_ns, position=gp, quat=gq, velocity=st_g.v)
 
     camera, dropouts = (
-        _camera(world, T_b_c, seqs, noise, t_start) if cfg.camera.camera else (None, [])
+        _camera(world, T_b_c, seqs, noise, t_start, fx) if cfg.camera.camera else (None, [])
     )
+    extra = _meta_extra(world, scenario, seed, noise, dropouts)
+    extra["simulation"]["realism"] = meta_dict(cfg.realism, r)
+    if fx is not None:
+        extra["simulation"]["realism_draws"] = fx.summary()
     meta = Meta(
         sequence=f"{scenario}_seed{seed}" + ("" if noise else "_noiseless"),
         robot=cfg.robot,
-        legs=dict(robot.foot_frames),
+        legs=dict(world.robot.foot_frames),
         T_b_imu=T_b_imu,
         T_b_c=T_b_c,
         gravity=float(-G_W[2]),
-        extra=_meta_extra(world, scenario, seed, noise, dropouts),
+        extra=extra,
     )
     return Recording(meta=meta, imu=imu, joints=joints, feet=feet, camera=camera, groundtruth=gt)
+
+
+def _legs(
+    world: World,
+    seqs: dict[str, np.random.SeedSequence],
+    noise: bool,
+    t_start: int,
+    fx: Draws | None,
+) -> tuple[JointStream, FeetStream]:
+    """Joint and foot streams: IK of the planned feet, derivatives by finite differences of q(t)."""
+    cfg = world.config
+    ecfg = cfg.encoders
+    robot = world.robot if fx is None else fx.robot
+    te_ns, te = sample_times(ecfg.encoder_rate, cfg.duration)
+    h = 0.05 / ecfg.encoder_rate  # 5-point stencil spans ±0.1 sample: clear of every switch
+    targets = world.foot_targets_b if fx is None else fx.targets(world, te)
+    q, dq, ddq = joint_trajectory(robot, targets, te, _standing_q(world), h)
+    st_e = world.trajectory.state(te)
+    w = np.stack([plan.load_weight(te, cfg.gait.load_time) for plan in world.feet], axis=1)
+    mass = robot.total_mass
+    if fx is not None:
+        w = w * fx.share[None, :]
+        mass = mass * fx.mass_factor
+    f_w = contact_forces(st_e, w, mass)
+    f_b = np.einsum("nji,nlj->nli", st_e.R, f_w)
+    tau = joint_torques(robot, q, dq, ddq, f_b, st_e)
+    labels = [plan.evaluate(te) for plan in world.feet]
+    contact = np.stack([lab[2] for lab in labels], axis=1)
+    slip = np.stack([lab[3] for lab in labels], axis=1)
+    if fx is not None:
+        slip = fx.slip_labels(te, labels)
+    jm = robot.joint_map(robot.joint_names)
+    r_enc = _rng(seqs, "encoders", noise)
+    n_e, n_j = te.size, len(robot.joint_names)
+    q_meas = jm.from_q(q) + white(r_enc, (n_e, n_j), ecfg.q_noise)
+    dq_meas: F64 | None = jm.from_v(dq) + white(r_enc, (n_e, n_j), ecfg.dq_noise)
+    tau_meas = jm.from_v(tau) + white(r_enc, (n_e, n_j), ecfg.tau_noise)
+    force = f_b + white(_rng(seqs, "feet", noise), f_b.shape, ecfg.force_noise)
+    if fx is not None:
+        q_meas = q_meas + fx.encoder_offsets[None, :]
+        if fx.r.dq_source == "driver":
+            dq_meas = driver_dq(q_meas, ecfg.encoder_rate, fx.r)
+        elif fx.r.dq_source == "missing":
+            dq_meas = None
+        liftoffs = [plan.t0[(plan.kind == 1)] for plan in world.feet]
+        force = force_effects(fx.rng("force_fx"), te, force, liftoffs, fx.r)
+    d = _deliver(fx, "clock_joints", te, te_ns, np.ones(te.size, dtype=bool), 0.0)
+    joints = JointStream(
+        t_ns=t_start + d.t_ns,
+        names=robot.joint_names,
+        q=q_meas[d.idx],
+        dq=None if dq_meas is None else dq_meas[d.idx],
+        tau=tau_meas[d.idx],
+    )
+    feet = FeetStream(
+        t_ns=t_start + d.t_ns,
+        legs=robot.legs,
+        force=force[d.idx],
+        gt_contact=contact[d.idx],
+        gt_slip=slip[d.idx],
+    )
+    return joints, feet
+
+
+def _touchdowns(world: World) -> F64:
+    """Touch-down times (K,) of every leg, sorted, s."""
+    t = np.concatenate([plan.t1[plan.kind == 1] for plan in world.feet])
+    return np.sort(t[(t >= 0) & (t <= world.config.duration)])
+
+
+def _deliver(
+    fx: Draws | None,
+    clock: str,
+    t: F64,
+    t_ns: NDArray[np.int64],
+    keep: NDArray[np.bool_],
+    latency: float,
+) -> Delivery:
+    """Which samples a stream delivers and their stamps (relative ns, never negative)."""
+    if fx is None or not clock_active(fx.r):
+        return ideal(t_ns, keep)
+    d = deliver(fx.rng(clock), t, keep, fx.clock_offsets[clock] + latency, fx.r)
+    ok = d.t_ns >= 0
+    return Delivery(idx=d.idx[ok], t_ns=d.t_ns[ok])
 
 
 def _transform(R: F64, p: F64) -> F64:
@@ -233,11 +323,14 @@ def _camera(
     seqs: dict[str, np.random.SeedSequence],
     noise: bool,
     t_start: int,
+    fx: Draws | None = None,
 ) -> tuple[CameraStream, list[tuple[float, float]]]:
     """Camera odometry: drifted camera pose in its odometry frame o (o = c at the first sample)."""
     ccfg = world.config.camera
     tc_ns, tc = sample_times(ccfg.camera_rate, world.config.duration)
     st = world.trajectory.state(tc)
+    if fx is not None:
+        T_b_c = fx.T_b_c
     R_bc, p_bc = T_b_c[:3, :3], T_b_c[:3, 3]
     p_wc = st.p + np.einsum("nij,j->ni", st.R, p_bc)
     R_wc = st.R @ R_bc
@@ -252,10 +345,13 @@ def _camera(
     R_oc = np.einsum("ji,njk->nik", R_wo, R_d)
     lin = np.einsum("nji,nj->ni", R_d, v_d)  # twist of c expressed in c
     ang = np.einsum("nji,nj->ni", R_d, w_d)
+    q_oc = rot_to_quat(R_oc)
+    if fx is not None:
+        p_oc, q_oc, lin, ang = camera_effects(fx.rng("camera_fx"), tc, p_oc, q_oc, lin, ang, fx.r)
     pos, quat = perturb_pose(
         _rng(seqs, "camera", noise),
         p_oc,
-        rot_to_quat(R_oc),
+        q_oc,
         ccfg.camera_position_noise,
         ccfg.camera_rotation_noise,
     )
@@ -266,13 +362,19 @@ def _camera(
     dropouts = [(float(a), float(b)) for a, b in ccfg.camera_dropouts] if noise else []
     for a, b in dropouts:
         keep &= ~((tc >= a) & (tc < b))
+    latency = 0.0
+    if fx is not None:
+        keep &= tracking_kept(fx.rng("tracking"), tc, w_w[:, 2], fx.r.camera_loss_turn_rate)
+        latency = float(fx.r.camera_latency)
+    d = _deliver(fx, "clock_camera", tc, tc_ns, keep, latency)
+    k = d.idx
     cam = CameraStream(
-        t_ns=t_start + tc_ns[keep],
-        position=pos[keep],
-        quat=quat[keep],
-        lin_vel=lin[keep],
-        ang_vel=ang[keep],
-        pose_var=var[keep],
+        t_ns=t_start + d.t_ns,
+        position=pos[k],
+        quat=quat[k],
+        lin_vel=lin[k],
+        ang_vel=ang[k],
+        pose_var=var[k],
     )
     return cam, dropouts
 

@@ -186,7 +186,8 @@ def _check_simulate(cfg: Config, where: str) -> None:
     from muse_graph.simulate import apply_options, scenario_config
 
     try:
-        apply_options(scenario_config(sim.scenario, sim.seed), dict(sim.options))
+        options = {"realism": sim.realism, **sim.options}
+        apply_options(scenario_config(sim.scenario, sim.seed), options)
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
 
