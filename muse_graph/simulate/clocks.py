@@ -68,6 +68,8 @@ def deliver(
     )
     lengths = np.concatenate([rng.uniform(*GAP_RANGE, n_gap), gl_b[after_gap]])
     keep &= ~_gap_mask(t, starts, lengths)
+    # while it flushes a burst the driver delivers nothing fresh
+    keep &= ~_gap_mask(t, burst_t, np.full(n_burst, BURST_SPAN + 1e-3))
     idx = np.flatnonzero(keep)
     stamps = t[idx] + offset_s + rng.normal(0.0, 1.0, idx.size) * r.clock_jitter
     dup = rng.random(idx.size) < r.clock_duplicate_probability

@@ -85,8 +85,8 @@ def force_effects(
             amp = r.swing_ringing * rng.uniform(0.5, 1.0, lo.size)
             out[:, k, 2] += _rings(t, lo, amp, np.full(lo.size, RING_FREQ), RING_DECAY)
     if r.force_raw_counts:
-        gain: F64 = rng.uniform(2.0, 8.0, n_legs)
-        counts: F64 = rng.uniform(-50.0, 50.0, (n_legs, 3))
+        gain = np.asarray(rng.uniform(2.0, 8.0, n_legs), dtype=float)
+        counts = np.asarray(rng.uniform(-50.0, 50.0, (n_legs, 3)), dtype=float)
         out = np.round(out * gain[None, :, None] + counts[None])
     return np.asarray(out, dtype=float)
 

@@ -75,8 +75,10 @@ def ate_by_estimator(case: str) -> dict[str, float]:
     cfg = variant_config(variant, seed=0, duration=DURATION_S)
     from muse_graph.config import apply_overrides, config_from_dict
 
-    cfg = config_from_dict(apply_overrides(cfg.model_dump(mode="json"), list(NOISE_SETS)))
-    rec = simulate(variant.scenario, duration=DURATION_S, seed=0)
+    sets = [*NOISE_SETS, "dataset.simulate.realism=off"]
+    cfg = config_from_dict(apply_overrides(cfg.model_dump(mode="json"), sets))
+    # realism off: the recordings of a54cf00 (issue 16 made nominal realism the default)
+    rec = simulate(variant.scenario, duration=DURATION_S, seed=0, realism="off")
     peers = [PEER_BY_NAME[p] for p in PEERS]
     out = run_variant(variant, rec, cfg, peers=peers, peer_params=PEER_NOISE)
     scores = score_outcome(rec, cfg, out)
