@@ -25,7 +25,8 @@ def _robot(rec):
 def test_imu_only_from_rest_within_preintegration_error(sim) -> None:
     """Noise-off flat trot, IMU factors and priors only: 10 s of dead reckoning from the true
     start stays within 2 cm (GTSAM's sample-held integration error at 250 Hz)."""
-    rec = sim("flat_trot", duration=10.0, noise=False)
+    # realism off (issue 16): IMU scale/misalignment/turn-on bias break pure dead reckoning
+    rec = sim("flat_trot", duration=10.0, noise=False, realism="off")
     cfg = BackendConfig()
     cfg.prior.source = "groundtruth"
     cfg.initial_values = "imu"
@@ -120,7 +121,8 @@ def batch_nees_default(rec, camera: bool) -> float:
 def test_batch_keyframe_nees_with_default_noise(sim, scenario: str, camera: bool) -> None:
     """Issue 6: mean batch pose NEES (6 dof) within [0.5, 2] x 6 with the default configs.
     20-s runs, seed 0 (measured 6.5 and 6.7; the 60-s matrix is in bench_backend)."""
-    m = batch_nees_default(sim(scenario, duration=20.0), camera)
+    # realism off (issue 16): the batch covariances do not model realism yet (issues 14-16)
+    m = batch_nees_default(sim(scenario, duration=20.0, realism="off"), camera)
     assert 3.0 <= m <= 12.0, f"{scenario} camera={camera}: batch pose NEES mean {m:.2f}"
 
 
@@ -142,7 +144,8 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     has a weakly observed yaw / gyro-bias-z direction where a relinearize threshold of 0.01
     leaves iSAM2 short of the optimum: cost +0.39% (1e-3: +0.10%, keyframes 5.0 mm apart;
     with the gyro bias prior from the initial rest; before it, 0.01 gave +0.4% and 18 mm)."""
-    rec = sim("rocks_slippery_trot", duration=20.0)
+    # realism off (issue 16): the measured gaps above are for the old recording
+    rec = sim("rocks_slippery_trot", duration=20.0, realism="off")
     cfg = Config()
     robot = _robot(rec)
     fr = FilterPipeline(robot, cfg.frontend).run(rec)

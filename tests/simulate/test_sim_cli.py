@@ -29,10 +29,13 @@ def test_help_lists_every_scenario_and_option():
 def test_simulate_writes_a_readable_recording(tmp_path, fmt, name):
     out = tmp_path / name
     args = ["simulate", "flat_trot", "--out", str(out), "--duration", "2.5", "--seed", "2"]
-    res = runner.invoke(app, [*args, "--format", fmt, "--set", "camera_rate=100"])
+    # realism off: a perfect camera clock, so the sample count shows that --set arrived
+    res = runner.invoke(
+        app, [*args, "--format", fmt, "--set", "camera_rate=100", "--realism", "off"]
+    )
     assert res.exit_code == 0, res.output
     back = load_recording(out)
-    ref = simulate("flat_trot", duration=2.5, seed=2, camera_rate=100)
+    ref = simulate("flat_trot", duration=2.5, seed=2, camera_rate=100, realism="off")
     assert len(back.camera) == 250, "the --set option reached the simulator"
     np.testing.assert_allclose(back.imu.acc, ref.imu.acc, rtol=0, atol=1e-9, err_msg="imu")
     np.testing.assert_allclose(back.joints.q, ref.joints.q, rtol=0, atol=1e-9, err_msg="q")
