@@ -162,13 +162,15 @@ def run_peer(
     ``params``: further LeggedPeerConfig settings."""
     from muse_graph.peers import run_gtsam_legged
 
+    # the filter also steps on joint stamps inside IMU gaps; the peers take one flag per IMU sample
+    at_imu = np.isin(fr.t_ns, rec.imu.t_ns)
     return run_gtsam_legged(
         rec,
         robot,
-        fr.contact,
+        fr.contact[at_imu],
         peer.kind,  # type: ignore[arg-type]
         contact_legs=fr.legs,
-        slip=fr.slip if use_slip else None,
+        slip=fr.slip[at_imu] if use_slip else None,
         rest_bias_s=peer.rest_bias_s,
         **(params or {}),
     )

@@ -31,8 +31,10 @@ DESIGN_KEYS = {
 
 
 def _cfg(**extra: Any) -> Any:
+    # realism off (issue 16): under nominal realism fixed_lag's attitude RMSE on this 10-s trot
+    # is 4.3 deg, above the plausibility bound below; restoring it is issues 14-16's job
     data = {
-        "dataset": {"simulate": {"scenario": "flat_trot", "duration": 10.0}},
+        "dataset": {"simulate": {"scenario": "flat_trot", "duration": 10.0, "realism": "off"}},
         "estimators": ALL,
         "outputs": {"dpi": 80},
     }
@@ -42,7 +44,7 @@ def _cfg(**extra: Any) -> Any:
 
 @pytest.fixture(scope="module")
 def run(sim: Callable[..., Any], tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    rec = sim("flat_trot", duration=10.0)
+    rec = sim("flat_trot", duration=10.0, realism="off")
     out = tmp_path_factory.mktemp("e2e") / "run"
     return run_experiment(_cfg(), out=out, recording=rec, quiet=True)
 

@@ -56,7 +56,9 @@ def _run(cfg: Path, data: Path, out: Path, capsys: Any, *extra: str) -> Any:
 
 @pytest.fixture(scope="module")
 def flat15(sim: Callable[..., Any]) -> Any:
-    return sim("flat_trot", duration=15.0)
+    # realism off (issue 16): the injected fault is the only irregularity; realism's own gaps
+    # and bursts would change the gap counts and bounds asserted here
+    return sim("flat_trot", duration=15.0, realism="off")
 
 
 def reference_run(cfg: Path, data: Path, out: Path, overrides: list[str]) -> Path:

@@ -35,7 +35,8 @@ def run(robot, rec, key, **cfg) -> FilterResult:
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
-    rec = sim(scenario, duration=60.0, noise=False)
+    # realism off (issue 16): noise-off consistency holds on the estimators' own model only
+    rec = sim(scenario, duration=60.0, noise=False, realism="off")
     res = run(robot, rec, (scenario, 60.0, False))
     # The filter's world is its own initial pose: SE3-align as the evaluation does; a static
     # robot's positions coincide (SE3 undetermined), so there the first poses are aligned.
@@ -47,7 +48,8 @@ def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
 
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_noise_off_proprioceptive_velocity(sim, robot, scenario) -> None:
-    rec = sim(scenario, duration=60.0, noise=False)
+    # realism off (issue 16): rolling feet and link errors bias leg odometry by several cm/s
+    rec = sim(scenario, duration=60.0, noise=False, realism="off")
     res = run(robot, rec, (scenario, 60.0, False), camera=False)
     assert rec.groundtruth is not None and rec.groundtruth.velocity is not None
     assert rec.feet is not None and rec.feet.gt_slip is not None
@@ -61,7 +63,8 @@ def test_noise_off_proprioceptive_velocity(sim, robot, scenario) -> None:
 
 
 def test_slip_detection_precision_recall(sim, robot) -> None:
-    rec = sim("rocks_slippery_trot", duration=30.0)
+    # realism off (issue 16): stick-slip, creep and rolling change what the detector sees
+    rec = sim("rocks_slippery_trot", duration=30.0, realism="off")
     assert rec.feet is not None and rec.feet.gt_slip is not None
     assert rec.feet.gt_slip.any(), "scenario has no labelled slips"
     # Default slip settings. The simulator draws peak slip speeds in 0.1-0.5 m/s with 0.04 s
@@ -76,9 +79,11 @@ def test_slip_detection_precision_recall(sim, robot) -> None:
 def test_static_attitude_bias_and_nees(sim, robot) -> None:
     # Accelerometer bias zero (0.05 m/s² is a 0.29° tilt); camera white noise only (no drift)
     # and exact ground truth, so the filter's own consistency is what is measured.
+    # realism off (issue 16): turn-on biases and IMU scale errors are not in the filter's model
     rec = sim(
         "static",
         duration=300.0,
+        realism="off",
         acc_bias_zero=True,
         camera_yaw_drift_rate=0.0,
         camera_drift_fraction=0.0,
