@@ -27,6 +27,8 @@ def sim() -> Callable[..., Any]:
 
     Each distinct argument set is simulated once per session and shared by every test.
     Tests must not mutate the returned Recording (its streams are frozen dataclasses).
+    Realism is the simulator's default (nominal, issue 16); a test that needs the estimators'
+    own model passes ``realism="off"`` and says why in a comment.
     """
     cache: dict[tuple[Any, ...], Any] = {}
 

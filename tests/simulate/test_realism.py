@@ -162,7 +162,8 @@ def test_icub_burst_pattern() -> None:
         n = int(np.argmin(stale)) if not stale.all() else stale.size
         assert n >= 4, f"burst at {t[a]} ns: only {n} samples repeat one value"
         span = (t[a + n - 1] - t[a]) * 1e-9
-        assert span <= 1.5e-3 + 0.5e-3, f"a burst spans {span * 1e3:.2f} ms > 1.5 ms"
+        # 1.5 ms for the burst, plus up to 0.5 ms to the repeated original counted with it
+        assert span <= 2.0e-3, f"a burst spans {span * 1e3:.2f} ms > 1.5 ms + 0.5 ms"
         sizes.append(n)
         after_gap += (t[a] - t[a - 1]) * 1e-9 > 15e-3
     frac = after_gap / len(bursts)
