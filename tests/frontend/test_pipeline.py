@@ -148,7 +148,8 @@ def test_acceleration_aiding_removes_the_tilt_error_of_sustained_accelerations(
     tilt follows the truth, whose only error left is the model's."""
     from muse_graph.geometry import rot_to_rotvec
 
-    rec = sim("flat_trot", duration=15.0, noise=False)
+    # realism off (issue 16): "the model's error only" needs the estimators' own model
+    rec = sim("flat_trot", duration=15.0, noise=False, realism="off")
     g = rec.groundtruth
     tilt = {}
     for aid in (True, False):

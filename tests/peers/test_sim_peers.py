@@ -22,7 +22,9 @@ from muse_graph.robot import load_robot
 
 @pytest.fixture(scope="module")
 def trot(sim: Callable[..., Any]) -> Any:
-    return sim("flat_trot", duration=10.0, noise=False)
+    # realism off (issue 16): noise-off peer checks (ATE < 1 cm, label-driven contacts) need
+    # the estimators' own model and one clock for joints and IMU
+    return sim("flat_trot", duration=10.0, noise=False, realism="off")
 
 
 @pytest.mark.parametrize("kind", KINDS)

@@ -74,7 +74,7 @@ def _spacing(t_ns: np.ndarray, period: float) -> np.ndarray:
 
 
 def test_nominal_clocks_are_separate_and_jittered(sim) -> None:
-    rec = sim("flat_trot", duration=20.0)  # nominal is the default
+    rec = simulate("flat_trot", duration=20.0)  # nominal is the default
     imu, joints = rec.imu.t_ns, rec.joints.t_ns
     shared = np.intersect1d(imu, joints).size
     assert shared < 0.01 * imu.size, f"{shared} IMU stamps equal joint stamps: one shared clock"
@@ -99,7 +99,7 @@ def _angular_speed_gt(rec: Recording, t_ns: np.ndarray) -> np.ndarray:
 
 def test_camera_lags_the_truth_by_the_latency(sim) -> None:
     latency = 0.025
-    rec = sim("flat_trot", duration=30.0, noise=False, camera_latency=latency)
+    rec = sim("flat_trot", duration=30.0, noise=False, realism="nominal", camera_latency=latency)
     cam = rec.camera
     assert cam is not None
     offset = rec.meta.extra["simulation"]["realism_draws"]["clock_offsets_s"]["clock_camera"]
@@ -125,7 +125,7 @@ def _filter_ate(rec: Recording) -> float:
 
 
 def test_noise_off_filter_ate_shows_the_model_mismatch(sim) -> None:
-    nominal = _filter_ate(sim("flat_trot", duration=20.0, noise=False))
+    nominal = _filter_ate(sim("flat_trot", duration=20.0, noise=False, realism="nominal"))
     off = _filter_ate(sim("flat_trot", duration=20.0, noise=False, realism="off"))
     assert nominal > 1e-3, f"noise off, realism nominal: filter ATE {nominal * 1e3:.2f} mm <= 1 mm"
     assert off < 0.5e-3, f"noise off, realism off: filter ATE {off * 1e3:.3f} mm >= 0.5 mm"
@@ -173,7 +173,7 @@ def test_icub_burst_pattern() -> None:
 
 @pytest.mark.parametrize(("fmt", "name"), [("csv", "rec"), ("ros1", "rec.bag")])
 def test_realistic_stamps_survive_the_writers(sim, tmp_path, fmt, name) -> None:
-    rec = sim("flat_trot", duration=6.0)
+    rec = sim("flat_trot", duration=6.0, realism="nominal")
     save_recording(rec, tmp_path / name, fmt)
     back = load_recording(tmp_path / name)
     for s in ("imu", "joints", "feet", "camera"):

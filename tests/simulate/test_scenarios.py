@@ -136,9 +136,10 @@ def test_noise_off_has_the_same_motion_and_exact_truth(sim):
 
 
 def test_same_seed_same_recording_other_seed_other_noise():
-    a = simulate("flat_trot", duration=3.0, seed=3)
-    b = simulate("flat_trot", duration=3.0, seed=3)
-    c = simulate("flat_trot", duration=3.0, seed=4)
+    # realism off (issue 16): equal lengths, so the arrays compare element by element
+    a = simulate("flat_trot", duration=3.0, seed=3, realism="off")
+    b = simulate("flat_trot", duration=3.0, seed=3, realism="off")
+    c = simulate("flat_trot", duration=3.0, seed=4, realism="off")
     assert np.array_equal(a.imu.acc, b.imu.acc) and np.array_equal(
         a.camera.position, b.camera.position
     )
@@ -146,7 +147,10 @@ def test_same_seed_same_recording_other_seed_other_noise():
 
 
 def test_options_override_rates_and_reject_unknown_names():
-    rec = simulate("static", duration=2.0, imu_rate=500.0, camera=False, start_time_ns=10**9)
+    # realism off (issue 16): the perfect clock, so the sample count is the rate's
+    rec = simulate(
+        "static", duration=2.0, imu_rate=500.0, camera=False, start_time_ns=10**9, realism="off"
+    )
     assert len(rec.imu) == 1000 and rec.camera is None and rec.imu.t_ns[0] == 10**9
     with pytest.raises(ConfigError, match="unknown simulate option 'imu_rte'"):
         simulate("static", duration=1.0, imu_rte=500.0)
