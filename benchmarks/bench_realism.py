@@ -6,8 +6,11 @@ table gives the mean change in ATE RMSE (SE3-aligned, m) against ``realism: off`
 odometry, the MUSE filter, iSAM2 and the GTSAM EKF peer (initial-rest bias removed, the
 harness's ``gtsam_ekf``), noise on, over report seeds (benchmarks/seeds.py).
 
-Small effects are grouped so that the full run (flat_trot 30 s and stairs 60 s, 10 report
-seeds, 16 recordings each) stays near two hours on 2 cores. Quick run:
+Small effects are grouped (GROUPS: 14 groups, plus the off reference and all-at-nominal rows,
+16 recordings per case and seed) so that the full run, ``python -m benchmarks realism``
+(flat_trot 30 s and stairs 60 s, the first 10 report seeds), stays near two hours on 2 cores:
+the quick run below took 140 s for one seed at a fifth of the durations on a loaded machine.
+Quick run:
 ``MUSE_BENCH_REALISM_SEEDS=1 MUSE_BENCH_REALISM_DURATION_SCALE=0.2 python -m benchmarks realism``.
 """
 
