@@ -11,6 +11,7 @@ from typer.testing import CliRunner
 
 from muse_graph.cli import app
 from muse_graph.config import FrontendConfig
+from muse_graph.errors import ConfigError
 from muse_graph.frontend import FilterPipeline
 from muse_graph.geometry import quat_to_rot, rot_to_rotvec
 from muse_graph.io import load_recording, save_recording
@@ -202,3 +203,17 @@ def test_every_key_documented() -> None:
     for key in ("realism", *EFFECTS):
         assert key in text, f"realism key {key} missing from simulate --help"
         assert f"`{key}`" in readme, f"realism key {key} missing from data/README.md"
+
+
+def test_cli_default_is_nominal(tmp_path) -> None:
+    out = tmp_path / "rec"
+    args = ["simulate", "flat_trot", "--out", str(out), "--duration", "3", "--format", "csv"]
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    assert "realism nominal" in res.output, res.output
+    back = load_recording(out)
+    n = min(len(back.imu), len(back.joints))
+    same = int(np.sum(back.imu.t_ns[:n] == back.joints.t_ns[:n]))
+    assert same < 0.01 * n, f"{same} of {n} IMU stamps equal the joint stamps"
+    bad = CliRunner().invoke(app, [*args[:3], str(tmp_path / "x"), "--realism", "extreme"])
+    assert isinstance(bad.exception, ConfigError), "an unknown level is a ConfigError (exit 2)"
