@@ -41,10 +41,15 @@ def _hysteresis(force, f_enter, f_leave, initial):
     return out
 
 
-def hysteresis(force: F64, f_enter: float, f_leave: float) -> BoolA:
+def hysteresis(
+    force: F64, f_enter: float, f_leave: float, initial: bool | BoolA | None = None
+) -> BoolA:
     """Stance flags (N, L) from forces (N, L), N: enter above f_enter, leave below f_leave.
 
-    The first sample starts in stance when its force is at least midway between the thresholds.
+    Between the thresholds a foot keeps its previous state. initial: the state before the
+    first sample, one flag for every leg or (L,) flags; None (the filter's rule): stance for a
+    leg whose first force is at least midway between the thresholds. The GTSAM peers start
+    in swing (``initial=False``).
     """
     force = np.ascontiguousarray(force, dtype=np.float64)
     if force.ndim != 2:
@@ -53,8 +58,11 @@ def hysteresis(force: F64, f_enter: float, f_leave: float) -> BoolA:
         raise RecordingError(f"contact: f_leave {f_leave} N must not exceed f_enter {f_enter} N")
     if force.shape[0] == 0:
         return np.zeros(force.shape, dtype=bool)
-    initial = force[0] >= 0.5 * (f_enter + f_leave)
-    return np.asarray(_hysteresis(force, float(f_enter), float(f_leave), initial), dtype=bool)
+    if initial is None:
+        start = force[0] >= 0.5 * (f_enter + f_leave)
+    else:
+        start = np.broadcast_to(np.asarray(initial, dtype=np.bool_), force.shape[1:]).copy()
+    return np.asarray(_hysteresis(force, float(f_enter), float(f_leave), start), dtype=bool)
 
 
 def resolve_mode(mode: str, feet: FeetStream | None, joints: JointStream) -> str:

@@ -5,7 +5,7 @@
 whose ``to_trajectory()`` is a metrics Trajectory.
 """
 
-from muse_graph.peers.contact import contact_events, hysteresis_contact
+from muse_graph.peers.contact import contact_events
 from muse_graph.peers.gtsam_legged import (
     KINDS,
     LeggedPeerConfig,
@@ -20,7 +20,6 @@ __all__ = [
     "LeggedPeerConfig",
     "PeerResult",
     "contact_events",
-    "hysteresis_contact",
     "make_config",
     "run_gtsam_legged",
     "run_on_feet",

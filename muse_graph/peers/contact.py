@@ -1,8 +1,9 @@
 """Contact decisions and contact-event schedules for the peer estimators.
 
 The peers must see the same stance decisions as our filter, so the benchmark passes the
-filter's (N, L) contact flags. When none are given, :func:`hysteresis_contact` applies the
-DESIGN §5.2 default (force threshold with hysteresis) to the recording's foot forces.
+filter's (N, L) contact flags. When none are given, :func:`muse_graph.peers.inputs.default_contact`
+applies the DESIGN §5.2 default (force threshold with hysteresis, the filter's
+:func:`muse_graph.frontend.contact.hysteresis` starting in swing) to the recording's forces.
 """
 
 from __future__ import annotations
@@ -10,30 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 BoolA = NDArray[np.bool_]
-
-
-def hysteresis_contact(force: F64, f_enter: float = 30.0, f_leave: float = 15.0) -> BoolA:
-    """Stance flags (N, L) from a force magnitude per foot (N, L), N.
-
-    A foot enters stance when its force rises above ``f_enter`` and leaves it when the force
-    drops below ``f_leave``; in between it keeps its previous state. The state before the first
-    sample is swing.
-    """
-    f = np.asarray(force, dtype=float)
-    if f.ndim != 2:
-        raise ValueError(f"force must be (N, L), got shape {f.shape}")
-    if f_leave > f_enter:
-        raise ValueError(f"f_leave {f_leave} N must not exceed f_enter {f_enter} N")
-    n = f.shape[0]
-    # Each sample's state is set by the last decisive sample at or before it (forward fill).
-    decisive = (f > f_enter) | (f < f_leave)
-    idx = np.where(decisive, np.arange(n)[:, None], -1)
-    last = np.maximum.accumulate(idx, axis=0)
-    state = np.take_along_axis(f > f_enter, np.maximum(last, 0), axis=0)
-    return np.where(last >= 0, state, False)
 
 
 def contact_events(t_ns: I64, contact: BoolA, period_s: float) -> tuple[BoolA, BoolA]:

@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from muse_graph.errors import RecordingError
-from muse_graph.peers.contact import hysteresis_contact
+from muse_graph.frontend.contact import hysteresis
 from muse_graph.recording import Recording, Stream
 
 if TYPE_CHECKING:
@@ -88,7 +88,7 @@ def default_contact(rec: Recording, legs: Sequence[str], f_enter: float, f_leave
     feet = on_imu_clock(rec.feet, rec.imu.t_ns)
     mag = np.linalg.norm(feet.force, axis=-1) if feet.force is not None else feet.fz
     cols = [_leg_index(rec.feet.legs, leg) for leg in legs]
-    return hysteresis_contact(mag[:, cols], f_enter, f_leave)
+    return hysteresis(mag[:, cols], f_enter, f_leave, initial=False)
 
 
 def reorder_legs(contact: BoolA, have: Sequence[str], want: Sequence[str]) -> BoolA:

@@ -7,12 +7,13 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from muse_graph.peers import contact_events, hysteresis_contact
+from muse_graph.frontend.contact import hysteresis
+from muse_graph.peers import contact_events
 
 
 def test_hysteresis_enters_above_high_and_leaves_below_low() -> None:
     f = np.array([0, 20, 31, 25, 16, 14, 20, 29, 31, 40.0])[:, None]
-    got = hysteresis_contact(f, 30.0, 15.0)[:, 0]
+    got = hysteresis(f, 30.0, 15.0, initial=False)[:, 0]
     want = np.array([0, 0, 1, 1, 1, 0, 0, 0, 1, 1], dtype=bool)
     assert np.array_equal(got, want), f"stance flags {got.astype(int)} != {want.astype(int)}"
 
@@ -22,7 +23,7 @@ def test_hysteresis_enters_above_high_and_leaves_below_low() -> None:
     arrays(np.float64, st.tuples(st.integers(1, 60), st.integers(1, 4)), elements=st.floats(0, 60))
 )
 def test_hysteresis_switches_only_on_threshold_crossings(f: np.ndarray) -> None:
-    c = hysteresis_contact(f, 30.0, 15.0)
+    c = hysteresis(f, 30.0, 15.0, initial=False)
     prev = np.vstack([np.zeros((1, f.shape[1]), bool), c[:-1]])
     assert np.all(f[c & ~prev] > 30.0), "entered stance at a force not above 30 N"
     assert np.all(f[~c & prev] < 15.0), "left stance at a force not below 15 N"
