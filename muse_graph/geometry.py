@@ -6,6 +6,8 @@ matrices (..., 3, 3), vectors (..., 3). Homogeneous transforms are (4, 4).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -125,6 +127,25 @@ def quat_to_rotvec(q: ArrayLike) -> F64:
 def rotation_angle(R: ArrayLike) -> F64:
     """Rotation angle in rad of matrices (..., 3, 3), taken from the rotation vector."""
     return np.linalg.norm(rot_to_rotvec(R), axis=-1)
+
+
+def level_attitude(t_ns: ArrayLike, f_b: ArrayLike, window_s: float) -> F64:
+    """R_wb (3, 3), base to world, with yaw 0 whose roll and pitch make gravity explain the mean
+    specific force over the first ``window_s`` s (the samples before t_ns[0] + window_s, at
+    least one): gravity levelling of a robot at rest.
+
+    t_ns (N,) int64 stamps, ns; f_b (N, 3) specific force in the base frame, m/s² (at rest
+    R_wb^T (0, 0, g)). R_wb = R_y(pitch) R_x(roll).
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    n = max(1, int(np.searchsorted(t, t[0] + int(window_s * 1e9))))
+    f = np.asarray(f_b, dtype=float).reshape(-1, 3)[:n].mean(axis=0)
+    roll = math.atan2(f[1], f[2])
+    pitch = math.atan2(-f[0], math.hypot(f[1], f[2]))
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    return Ry @ Rx
 
 
 def quat_slerp(q0: ArrayLike, q1: ArrayLike, s: ArrayLike) -> F64:

@@ -45,12 +45,13 @@ from muse_graph.backend.measurements import (
 )
 from muse_graph.backend.rest import rest_gyro_bias
 from muse_graph.config import BackendConfig
-from muse_graph.geometry import quat_to_rot, rot_to_quat
+from muse_graph.geometry import level_attitude, quat_to_rot, rot_to_quat
 from muse_graph.recording import Recording
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 
+GRAVITY_PRIOR_WINDOW_S = 0.1  # s of specific force that level the gravity prior (at rest)
 UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 samples at 250 Hz)
 
 
@@ -164,19 +165,7 @@ def _prior_state(
         return _nav(quat_to_rot(g.quat[0]), g.position[0], vel), np.zeros(3)
     if source == "frontend":
         warnings.append("no front-end result: prior from gravity (rest at the origin, yaw 0)")
-    # Level by the mean specific force of the first 0.1 s: f_b ≈ R_wbᵀ (0, 0, g).
-    n = max(1, int(np.searchsorted(imu.t_ns, imu.t_ns[0] + 100_000_000)))
-    f = imu.acc[:n].mean(axis=0)
-    z_b = f / np.linalg.norm(f)
-    # Smallest rotation taking the base's measured up direction to the world's z.
-    axis = np.cross(z_b, [0.0, 0.0, 1.0])
-    s, c = np.linalg.norm(axis), float(z_b[2])
-    if s < 1e-12:
-        R = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    else:
-        K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
-        ang = np.arctan2(s, c)
-        R = np.eye(3) + np.sin(ang) * K + (1 - np.cos(ang)) * K @ K
+    R = level_attitude(imu.t_ns, imu.acc, GRAVITY_PRIOR_WINDOW_S)
     return _nav(R, np.zeros(3), np.zeros(3)), np.zeros(3)
 
 

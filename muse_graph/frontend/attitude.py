@@ -17,7 +17,7 @@ import math
 
 import numpy as np
 from numba import njit
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from muse_graph.frontend._so3 import (
     add_outer3,
@@ -39,20 +39,6 @@ from muse_graph.frontend._so3 import (
 )
 
 F64 = NDArray[np.float64]
-
-
-def initial_attitude(f_b: ArrayLike) -> F64:
-    """R_wb (3, 3) with yaw 0 whose roll and pitch make gravity explain the mean specific force.
-
-    f_b: (M, 3) or (3,) specific force in the base frame, m/s² (at rest: R_wb^T (0, 0, g)).
-    """
-    f = np.asarray(f_b, dtype=float).reshape(-1, 3).mean(axis=0)
-    roll = math.atan2(f[1], f[2])
-    pitch = math.atan2(-f[0], math.hypot(f[1], f[2]))
-    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
-    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    return Ry @ Rx
 
 
 @njit(cache=True)

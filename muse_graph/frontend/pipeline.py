@@ -18,7 +18,6 @@ from numpy.typing import NDArray
 from muse_graph.config import FrontendConfig
 from muse_graph.errors import RecordingError
 from muse_graph.frontend import kernel as K
-from muse_graph.frontend.attitude import initial_attitude
 from muse_graph.frontend.contact import hysteresis, resolve_mode
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
@@ -27,7 +26,7 @@ from muse_graph.frontend.leg_odometry import (
 )
 from muse_graph.frontend.result import FilterResult
 from muse_graph.frontend.slip import friction_cone_violation
-from muse_graph.geometry import quat_normalize, quat_to_rot, rotvec_to_rot
+from muse_graph.geometry import level_attitude, quat_normalize, quat_to_rot, rotvec_to_rot
 from muse_graph.recording import CameraStream, Recording
 from muse_graph.robot import RobotModel
 
@@ -316,8 +315,7 @@ class FilterPipeline:
         )
         del J
 
-        n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
-        R0 = initial_attitude(f_b[:n_init])
+        R0 = level_attitude(t, f_b, cfg.attitude.init_window_s)
 
         # Camera through T_b_c, or nothing.
         if use_camera:

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from muse_graph.geometry import quat_slerp, quat_to_rot
+from muse_graph.geometry import level_attitude, quat_slerp, quat_to_rot
 from muse_graph.recording import Recording
 from muse_graph.rest import find_rest
 
@@ -34,9 +34,10 @@ class InitialState:
 def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> InitialState:
     """Take the ground-truth pose (and velocity) at the first IMU time when ground truth covers it.
 
-    Otherwise align with gravity: the mean specific force over the first ``window_s`` seconds,
-    rotated into the base with R_b_imu (3, 3), gives roll and pitch (the robot is assumed at
-    rest); yaw, position and velocity start at zero.
+    Otherwise align with gravity (:func:`muse_graph.geometry.level_attitude`): the mean
+    specific force over the first ``window_s`` seconds, rotated into the base with R_b_imu
+    (3, 3), gives roll and pitch (the robot is assumed at rest); yaw, position and velocity
+    start at zero.
     """
     t0 = int(rec.imu.t_ns[0])
     gt = rec.groundtruth
@@ -60,14 +61,7 @@ def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> Initia
             "groundtruth",
             f"initialised from the first ground-truth pose ({vnote})",
         )
-    t = rec.imu.t_ns
-    sel = t <= t0 + int(window_s * 1e9)
-    f_b = R_b_imu @ rec.imu.acc[sel].mean(axis=0)
-    u = f_b / np.linalg.norm(f_b)  # world z-axis seen in the base
-    roll = np.arctan2(u[1], u[2])
-    pitch = np.arctan2(-u[0], np.hypot(u[1], u[2]))
-    cr, sr, cp, sp = np.cos(roll), np.sin(roll), np.cos(pitch), np.sin(pitch)
-    R = np.array([[cp, sp * sr, sp * cr], [0.0, cr, -sr], [-sp, cp * sr, cp * cr]])
+    R = level_attitude(rec.imu.t_ns, rec.imu.acc @ R_b_imu.T, window_s)
     return InitialState(
         R,
         np.zeros(3),

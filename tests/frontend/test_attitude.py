@@ -7,8 +7,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from muse_graph.frontend import _so3
-from muse_graph.frontend.attitude import initial_attitude, nlo_step, quat_continuous, xkf_step
-from muse_graph.geometry import quat_to_rot, rot_to_quat, rot_to_rotvec, rotvec_to_rot
+from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
+from muse_graph.geometry import (
+    level_attitude,
+    quat_to_rot,
+    rot_to_quat,
+    rot_to_rotvec,
+    rotvec_to_rot,
+)
 
 E_Z = np.array([0.0, 0.0, 1.0])
 E_X = np.array([1.0, 0.0, 0.0])
@@ -104,7 +110,7 @@ def test_initial_attitude_recovers_roll_and_pitch(roll: float, pitch: float, yaw
     R = rotvec_to_rot(np.array([0, 0, yaw])) @ rotvec_to_rot(np.array([0, pitch, 0]))
     R = R @ rotvec_to_rot(np.array([roll, 0, 0]))
     f_b = R.T @ np.array([0.0, 0.0, 9.81])
-    R0 = initial_attitude(f_b)
+    R0 = level_attitude(np.zeros(1, np.int64), f_b, 0.1)
     assert np.allclose(R0.T @ E_Z, R.T @ E_Z, atol=1e-12), "gravity direction not reproduced"
     assert abs(np.arctan2(R0[1, 0], R0[0, 0])) < 1e-12, "initial yaw is not zero"
 
