@@ -16,12 +16,11 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from muse_graph.geometry import quat_conjugate, quat_multiply
+from muse_graph.geometry import quat_conjugate, quat_multiply, quat_to_rotvec
 from muse_graph.metrics.alignment import compute_alignment
 from muse_graph.metrics.association import Method, associate
 from muse_graph.metrics.chi2 import chi2_ppf
 from muse_graph.metrics.errors import MetricsError
-from muse_graph.metrics.rotation import quat_log
 from muse_graph.metrics.trajectory import Trajectory
 
 F64 = NDArray[np.float64]
@@ -78,7 +77,7 @@ def nees_values(errors: F64, covariances: F64) -> F64:
 
 def pose_errors_world(ref: Trajectory, est: Trajectory) -> F64:
     """World-frame errors (M, 6) [p_ref − p_est; Log(R_ref R_estᵀ)], m and rad."""
-    dtheta = quat_log(quat_multiply(ref.quats, quat_conjugate(est.quats)))
+    dtheta = quat_to_rotvec(quat_multiply(ref.quats, quat_conjugate(est.quats)))
     return np.concatenate([ref.positions - est.positions, dtheta], axis=1)
 
 

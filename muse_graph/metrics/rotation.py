@@ -23,16 +23,6 @@ def quat_angle(q: F64) -> F64:
     return 2.0 * np.arctan2(np.linalg.norm(q[..., 1:], axis=-1), np.abs(q[..., 0]))
 
 
-def quat_log(q: F64) -> F64:
-    """Rotation vectors (..., 3) rad of unit quaternions (..., 4), angle in [0, π]."""
-    q = np.where(q[..., :1] < 0.0, -q, q)
-    vn = np.linalg.norm(q[..., 1:], axis=-1)
-    angle = 2.0 * np.arctan2(vn, q[..., 0])
-    small = vn < 1e-300
-    scale = np.where(small, 2.0, angle / np.where(small, 1.0, vn))
-    return q[..., 1:] * scale[..., None]
-
-
 def quat_rotate(q: F64, v: F64) -> F64:
     """R(q) v for unit wxyz quaternions q (..., 4) and vectors v (..., 3)."""
     w = q[..., :1]
