@@ -139,8 +139,9 @@ class Stream:
         hi = len(self) if t1_ns is None else int(np.searchsorted(self.t_ns, t1_ns, side="left"))
         return self._take(slice(lo, hi))
 
-    def interpolate(self: S, t_ns: I64) -> S:
-        """This stream evaluated at other timestamps ``t_ns`` (M,), which must lie in its span.
+    def interpolate(self: S, t_ns: I64, hold_ends: bool = False) -> S:
+        """This stream evaluated at other timestamps ``t_ns`` (M,), which must lie in its span
+        unless ``hold_ends`` (then times before or after it take the first or last sample).
 
         Floats are interpolated linearly, quaternion fields by slerp, booleans take the earlier
         sample's value.
@@ -148,14 +149,18 @@ class Stream:
         t_ns = np.asarray(t_ns, dtype=np.int64)
         if len(self) < 2:
             raise RecordingError(f"{self.name}: need at least 2 samples to interpolate")
-        if t_ns.size and (t_ns[0] < self.t_ns[0] or t_ns[-1] > self.t_ns[-1]):
+        if hold_ends:
+            t_at = np.clip(t_ns, self.t_ns[0], self.t_ns[-1])
+        elif t_ns.size and (t_ns[0] < self.t_ns[0] or t_ns[-1] > self.t_ns[-1]):
             raise RecordingError(
                 f"{self.name}: interpolation times [{t_ns[0]}, {t_ns[-1]}] ns leave the stream's "
                 f"span [{self.t_ns[0]}, {self.t_ns[-1]}] ns"
             )
-        hi = np.clip(np.searchsorted(self.t_ns, t_ns, side="right"), 1, len(self) - 1)
+        else:
+            t_at = t_ns
+        hi = np.clip(np.searchsorted(self.t_ns, t_at, side="right"), 1, len(self) - 1)
         lo = hi - 1
-        s = (t_ns - self.t_ns[lo]) / (self.t_ns[hi] - self.t_ns[lo]).astype(np.float64)
+        s = (t_at - self.t_ns[lo]) / (self.t_ns[hi] - self.t_ns[lo]).astype(np.float64)
         kw: dict[str, Any] = {"t_ns": t_ns}
         for f in self._array_fields():
             v = getattr(self, f)

@@ -6,9 +6,8 @@ and foot forces (for the default contact flags) are brought onto the IMU clock f
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,37 +28,19 @@ S = TypeVar("S", bound=Stream)
 def on_imu_clock(stream: S, t_ns: I64) -> S:
     """``stream`` (joints or feet) evaluated at the IMU times ``t_ns`` (N,).
 
-    Floats are interpolated linearly, booleans hold the earlier sample. Times outside the
-    stream's span take its first or last sample (no extrapolation). A stream that already
-    shares the IMU clock is returned as is.
+    :meth:`Stream.interpolate` with ``hold_ends``: floats are interpolated linearly, booleans
+    hold the earlier sample, and times outside the span take its first or last sample (no
+    extrapolation). A stream already on the IMU clock is returned as is. Raises RecordingError
+    for a stream with fewer than 2 samples.
     """
     t_ns = np.asarray(t_ns, dtype=np.int64)
     if len(stream) == len(t_ns) and np.array_equal(stream.t_ns, t_ns):
         return stream
-    if len(stream) == 0:
-        raise RecordingError(f"{stream.name}: no samples to resample onto the IMU clock")
-    if stream._quat_fields:
-        raise RecordingError(f"{stream.name}: quaternion streams are not resampled here")
-    t_src = stream.t_ns
-    hi = np.clip(np.searchsorted(t_src, t_ns, side="right"), 1, max(len(stream) - 1, 1))
-    lo = hi - 1
-    if len(stream) == 1:
-        lo = hi = np.zeros(len(t_ns), dtype=np.intp)
-        w = np.zeros(len(t_ns))
-    else:
-        span = (t_src[hi] - t_src[lo]).astype(np.float64)
-        w = np.clip((t_ns - t_src[lo]) / span, 0.0, 1.0)
-    kw: dict[str, Any] = {"t_ns": t_ns}
-    for f in stream._array_fields():
-        v = getattr(stream, f)
-        if v is None:
-            kw[f] = None
-        elif v.dtype == np.bool_:
-            kw[f] = np.where(w.reshape(-1, *([1] * (v.ndim - 1))) >= 1.0, v[hi], v[lo])
-        else:
-            ww = w.reshape(-1, *([1] * (v.ndim - 1)))
-            kw[f] = (1.0 - ww) * v[lo] + ww * v[hi]
-    return dataclasses.replace(stream, **kw)
+    if len(stream) < 2:
+        raise RecordingError(
+            f"{stream.name}: {len(stream)} sample(s); at least 2 are needed on the IMU clock"
+        )
+    return stream.interpolate(t_ns, hold_ends=True)
 
 
 def feet_in_base(rec: Recording, robot: RobotModel) -> F64:
