@@ -1,17 +1,16 @@
 """Optional robots from the ``example_robot_data`` package (extra ``robots``), imported lazily.
 
-Only the URDF file is taken from the package; the model is built here as a fixed-base model
-like every other (the package's own loaders add a free-flyer root and load meshes).
+Only the URDF file is taken from the package; :func:`muse_graph.robot.loader.load_robot` builds
+it as a fixed-base model like every other (the package's own loaders add a free-flyer root and
+load meshes). This module imports nothing else from ``muse_graph.robot``.
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
 from pathlib import Path
 
 from muse_graph.errors import RobotError
-from muse_graph.robot.model import RobotModel
 
 INSTALL_HINT = "pip install 'muse-graph[robots]' (the example-robot-data-loaders package)"
 
@@ -51,10 +50,3 @@ def extra_urdf_path(name: str) -> Path:
         return Path(getModelPath(sub)) / sub
     except OSError as exc:  # the package raises IOError when the file is not installed
         raise RobotError(f"example_robot_data cannot find {sub}: {exc}") from None
-
-
-def load_extra(name: str, legs: Mapping[str, str] | None = None) -> RobotModel:
-    """Fixed-base RobotModel of an example_robot_data robot (one of :data:`EXTRA_ROBOTS`)."""
-    from muse_graph.robot.loader import from_urdf
-
-    return from_urdf(extra_urdf_path(name), legs or EXTRA_ROBOTS[name], name=name)

@@ -8,7 +8,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from muse_graph.errors import RobotError
-from muse_graph.robot.extra_models import EXTRA_ROBOTS, load_extra
+from muse_graph.robot.extra_models import EXTRA_ROBOTS, extra_urdf_path
 from muse_graph.robot.model import RobotModel
 
 MODELS_DIR = Path(__file__).parent / "models"
@@ -44,7 +44,7 @@ def load_robot(
             raise RobotError(f"URDF file not found: {path}")
         return from_urdf(path, legs)
     if key in EXTRA_ROBOTS:
-        return load_extra(key, legs)
+        return from_urdf(extra_urdf_path(key), legs or EXTRA_ROBOTS[key], name=key)
     raise RobotError(
         f"unknown robot {key!r}: not a built-in model ({', '.join(BUILTIN)}), not a URDF file, "
         f"nor an example_robot_data robot ({', '.join(EXTRA_ROBOTS)})"

@@ -119,3 +119,18 @@ def test_urdf_with_joint_above_all_legs_is_refused(tmp_path: Path) -> None:
     (tmp_path / "floating.urdf").write_text(text)
     with pytest.raises(RobotError, match=r"'float'.*move every foot"):
         load_robot(tmp_path / "floating.urdf", {"left": "left_foot", "right": "right_foot"})
+
+
+def test_robot_modules_import_without_a_cycle() -> None:
+    # extra_models only names URDF files: loader imports it, never the other way round.
+    import ast
+    from pathlib import Path
+
+    import muse_graph.robot as pkg
+
+    src = (Path(pkg.__file__).parent / "extra_models.py").read_text()
+    mods = {
+        n.module for n in ast.walk(ast.parse(src)) if isinstance(n, ast.ImportFrom) and n.module
+    }
+    inner = sorted(m for m in mods if m.startswith("muse_graph.robot"))
+    assert not inner, f"extra_models imports {inner}: loader <-> extra_models cycle"
