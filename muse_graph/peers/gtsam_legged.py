@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import gtsam
@@ -279,12 +280,56 @@ def run_on_feet(
     if kind not in KINDS:
         raise ConfigError(f"unknown GTSAM legged peer {kind!r} (known: {', '.join(KINDS)})")
     cfg = cfg if cfg is not None else make_config(**params)
+    T = _imu_transform(rec, T_b_imu)
+    feet_b, contact = _checked_inputs(rec, feet_b, contact, legs)
+
+    t_setup = time.perf_counter()
+    R_b_imu = T[:3, :3]
+    init = initial_state(rec, R_b_imu)
+    nav0 = _imu_navstate(init, T, R_b_imu @ rec.imu.gyro[0])
+    bias = rest_bias(rec, init, R_b_imu, cfg.rest_bias_s)
+    est = make_estimator(kind, nav0, legs, cfg, make_params(cfg, rec, T, bias), init.source)
+    if cfg.terrain_height is not None:
+        est.turnHeightPriorOn(cfg.terrain_height)
+    period = cfg.contact_period_s
+    if period is None:
+        period = 0.0 if kind in ("ekf", "iekf") else 0.1
+    is_event, touchdown = contact_events(rec.imu.t_ns, contact, period)
+    prep_s += time.perf_counter() - t_setup
+
+    run = _drive(est, kind, rec, feet_b, contact, is_event, touchdown)
+    position, R_wb, velocity = _base_state(run, T, rec.imu.gyro, est)
+    return PeerResult(
+        name=f"gtsam_{kind}",
+        t_ns=rec.imu.t_ns.copy(),
+        position=position,
+        quat=rot_to_quat(R_wb),
+        velocity=velocity,
+        legs=tuple(legs),
+        contact=contact,
+        is_event=is_event,
+        predict_s=run.predict_s,
+        update_s=run.update_s,
+        prep_s=prep_s,
+        loop_s=run.loop_s,
+        init_source=init.source,
+        warnings=[init.note, *_bias_notes(kind, cfg, bias is not None)],
+    )
+
+
+def _imu_transform(rec: Recording, T_b_imu: F64 | None) -> F64:
+    """T_b_imu (4, 4): the one given, else the recording's (which must be resolved already)."""
     T = rec.meta.T_b_imu if T_b_imu is None else T_b_imu
     if isinstance(T, str):
         raise RecordingError(f"T_b_imu is the URDF frame {T!r}: resolve it with the robot first")
-    T = np.asarray(T, dtype=float)
-    t_ns = rec.imu.t_ns
-    n, n_legs = t_ns.size, len(legs)
+    return np.asarray(T, dtype=float)
+
+
+def _checked_inputs(
+    rec: Recording, feet_b: F64, contact: BoolA, legs: Sequence[str]
+) -> tuple[F64, BoolA]:
+    """feet_b (N, L, 3) float and contact (N, L) bool for the N IMU samples and L legs."""
+    n, n_legs = rec.imu.t_ns.size, len(legs)
     feet_b = np.asarray(feet_b, dtype=float)
     contact = np.asarray(contact, dtype=bool)
     if feet_b.shape != (n, n_legs, 3) or contact.shape != (n, n_legs):
@@ -294,30 +339,39 @@ def run_on_feet(
         )
     if n < 2:
         raise RecordingError("peers: need at least 2 IMU samples")
+    return feet_b, contact
 
-    t_setup = time.perf_counter()
-    R_b_imu = T[:3, :3]
-    init = initial_state(rec, R_b_imu)
+
+@dataclass(frozen=True)
+class _Run:
+    """The estimator's IMU state after each sample: R_wi (N, 3, 3), pos_i and vel_i (N, 3) in
+    world, m and m/s; time in predict and processContacts per sample (N,), and the loop's, s."""
+
+    R_wi: F64
+    pos_i: F64
+    vel_i: F64
+    predict_s: F64
+    update_s: F64
+    loop_s: float
+
+
+def _drive(
+    est: gtsam.LeggedEstimator,
+    kind: str,
+    rec: Recording,
+    feet_b: F64,
+    contact: BoolA,
+    is_event: BoolA,
+    touchdown: BoolA,
+) -> _Run:
+    """Feed every IMU sample (predict) and contact event (processContacts) to ``est``."""
+    t_ns = rec.imu.t_ns
     gyro = np.ascontiguousarray(rec.imu.gyro)
     acc = np.ascontiguousarray(rec.imu.acc)
-    nav0 = _imu_navstate(init, T, R_b_imu @ gyro[0])
-    bias = rest_bias(rec, init, R_b_imu, cfg.rest_bias_s)
-    gparams = make_params(cfg, rec, T, bias)
-    est = make_estimator(kind, nav0, legs, cfg, gparams, init.source)
-    if cfg.terrain_height is not None:
-        est.turnHeightPriorOn(cfg.terrain_height)
-    period = cfg.contact_period_s
-    if period is None:
-        period = 0.0 if kind in ("ekf", "iekf") else 0.1
-    is_event, touchdown = contact_events(t_ns, contact, period)
     dts = np.diff(t_ns).astype(np.float64) * 1e-9
-    prep_s += time.perf_counter() - t_setup
-
-    pos_i = np.empty((n, 3))
-    vel_i = np.empty((n, 3))
-    R_wi = np.empty((n, 3, 3))
-    predict_s = np.zeros(n)
-    update_s = np.zeros(n)
+    n = t_ns.size
+    pos_i, vel_i, R_wi = np.empty((n, 3)), np.empty((n, 3)), np.empty((n, 3, 3))
+    predict_s, update_s = np.zeros(n), np.zeros(n)
     clock = time.perf_counter
     t_loop = clock()
     try:
@@ -327,13 +381,8 @@ def run_on_feet(
                 est.predict(gyro[i - 1], acc[i - 1], dts[i - 1])
                 predict_s[i] = clock() - a
             if is_event[i]:
-                packet = []
-                for j in np.flatnonzero(contact[i]):
-                    m = gtsam.ContactMeasurement()
-                    m.foot = int(j)
-                    m.bodyPoint = feet_b[i, j]
-                    m.touchdown = bool(touchdown[i, j])
-                    packet.append(m)
+                stance = np.flatnonzero(contact[i]).tolist()
+                packet = [_contact(j, feet_b[i, j], bool(touchdown[i, j])) for j in stance]
                 a = clock()
                 est.processContacts(packet)
                 update_s[i] = clock() - a
@@ -346,39 +395,43 @@ def run_on_feet(
             f"GTSAM legged {kind} failed at t = {(t_ns[i] - t_ns[0]) * 1e-9:.3f} s "
             f"(sample {i}): {exc}"
         ) from exc
-    loop_s = clock() - t_loop
+    return _Run(R_wi, pos_i, vel_i, predict_s, update_s, clock() - t_loop)
 
-    # IMU state -> base: R_wb = R_wi R_b_imu^T, p_b = p_i - R_wb r, v_b = v_i - R_wb (ω_b × r).
-    r = T[:3, 3]
-    R_wb = R_wi @ R_b_imu.T
+
+def _contact(foot: int, body_point: F64, touchdown: bool) -> gtsam.ContactMeasurement:
+    """One stance foot's packet entry: its index, base-frame point (3,) m, touchdown flag."""
+    m = gtsam.ContactMeasurement()
+    m.foot = foot
+    m.bodyPoint = body_point
+    m.touchdown = touchdown
+    return m
+
+
+def _base_state(run: _Run, T: F64, gyro: F64, est: gtsam.LeggedEstimator) -> tuple[F64, F64, F64]:
+    """Base position (N, 3), R_wb (N, 3, 3) and velocity (N, 3) in world from the IMU states.
+
+    R_wb = R_wi R_b_imu^T, p_b = p_i - R_wb r, v_b = v_i - R_wb (ω_b × r), with r the IMU's
+    position in the base and ω_b the bias-corrected rate in the base.
+    """
+    R_b_imu, r = T[:3, :3], T[:3, 3]
+    R_wb = run.R_wi @ R_b_imu.T
     omega_b = gyro @ R_b_imu.T - np.asarray(est.estimateBias().gyroscope()) @ R_b_imu.T
-    position = pos_i - R_wb @ r
-    velocity = vel_i - np.einsum("nij,nj->ni", R_wb, np.cross(omega_b, r))
-    warnings = [init.note]
+    position = run.pos_i - R_wb @ r
+    velocity = run.vel_i - np.einsum("nij,nj->ni", R_wb, np.cross(omega_b, r))
+    return position, R_wb, velocity
+
+
+def _bias_notes(kind: str, cfg: LeggedPeerConfig, from_rest: bool) -> list[str]:
+    """Warnings on where the IMU bias came from and whether the peer estimates it."""
     fixed = kind in ("ekf", "iekf", "fixed_lag")
-    if bias is not None:
-        warnings.append(
+    if from_rest:
+        return [
             f"IMU bias taken from the first {cfg.rest_bias_s:g} s at rest"
             + (" and held fixed (gtsam_" + kind + " does not estimate it)" if fixed else "")
-        )
-    else:
-        if cfg.rest_bias_s > 0:
-            warnings.append(f"no standstill in the first {cfg.rest_bias_s:g} s: IMU bias zero")
-        if fixed:
-            warnings.append(f"gtsam_{kind} keeps the IMU bias fixed (it does not estimate it)")
-    return PeerResult(
-        name=f"gtsam_{kind}",
-        t_ns=t_ns.copy(),
-        position=position,
-        quat=rot_to_quat(R_wb),
-        velocity=velocity,
-        legs=tuple(legs),
-        contact=contact,
-        is_event=is_event,
-        predict_s=predict_s,
-        update_s=update_s,
-        prep_s=prep_s,
-        loop_s=loop_s,
-        init_source=init.source,
-        warnings=warnings,
-    )
+        ]
+    out = []
+    if cfg.rest_bias_s > 0:
+        out.append(f"no standstill in the first {cfg.rest_bias_s:g} s: IMU bias zero")
+    if fixed:
+        out.append(f"gtsam_{kind} keeps the IMU bias fixed (it does not estimate it)")
+    return out
