@@ -52,11 +52,6 @@ class PeerResult:
         return self.prep_s + self.loop_s
 
     @property
-    def gtsam_s(self) -> float:
-        """Time spent inside GTSAM's predict and processContacts, s."""
-        return float(self.predict_s.sum() + self.update_s.sum())
-
-    @property
     def duration_s(self) -> float:
         """Span of the IMU timestamps, s."""
         return float(self.t_ns[-1] - self.t_ns[0]) * 1e-9 if self.t_ns.size else 0.0

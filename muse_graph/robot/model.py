@@ -110,11 +110,6 @@ class RobotModel:
         return tuple(str(n) for n in self.model.names[1:])
 
     @property
-    def frame_names(self) -> tuple[str, ...]:
-        """Every frame of the model (links, joints, fixed frames)."""
-        return tuple(str(f.name) for f in self.model.frames)
-
-    @property
     def total_mass(self) -> float:
         """Mass of all links, base included, kg."""
         return float(sum(inertia.mass for inertia in self.model.inertias))
