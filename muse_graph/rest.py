@@ -40,7 +40,7 @@ ACC_FLOOR = 1e-3  # m/s² (or the log's unit): the same for the specific force
 Q_FLOOR = 1e-4  # rad: the same for joint angles
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Rest:
     """A stretch of the log where the robot stands still.
 
@@ -131,7 +131,7 @@ def find_rest(
     )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class _Ctx:
     t: F64  # (N,) s from the first sample
     chans: list[tuple[F64, float]]  # (N, d) samples and their standard-error floor
