@@ -62,14 +62,15 @@ def compare_cmd(
 ) -> None:
     """One table of every estimator across several run folders."""
     from muse_graph.compare import load_comparison, write_bar_chart
+    from muse_graph.paths import ensure_parent
     from muse_graph.tables import rich_rows_table, table_console
 
     comp = load_comparison(dirs)
     table_console().print(rich_rows_table(comp.rows))
     if markdown is not None:
-        markdown.write_text(comp.markdown())
+        ensure_parent(markdown).write_text(comp.markdown())
     if csv is not None:
-        csv.write_text(comp.csv())
+        ensure_parent(csv).write_text(comp.csv())
     if plot is not None:
         for p in write_bar_chart(comp, plot.with_suffix("") if plot.suffix else plot, metric):
             typer.echo(f"wrote {p}")

@@ -9,6 +9,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 # (metrics.json key, column heading, format)
@@ -45,7 +46,8 @@ def metrics_table(doc: Mapping[str, Any], title: str | None = None) -> Table:
     table = Table(title=title)
     table.add_column("estimator")
     for _, head, _ in COLUMNS:
-        table.add_column(head, justify="right")
+        # escape: rich would read "[m]" as a markup tag and drop the unit
+        table.add_column(escape(head), justify="right")
     for name, values in doc["estimators"].items():
         table.add_row(name, *(fmt(values.get(k), f) for k, _, f in COLUMNS))
     return table
@@ -68,7 +70,8 @@ def rich_rows_table(rows: Sequence[Mapping[str, Any]], title: str | None = None)
     for head in ("run", "estimator"):
         table.add_column(head)
     for _, head, _ in COLUMNS:
-        table.add_column(head, justify="right")
+        # escape: rich would read "[m]" as a markup tag and drop the unit
+        table.add_column(escape(head), justify="right")
     for r in rows:
         table.add_row(
             str(r["run"]), str(r["estimator"]), *(fmt(r.get(k), f) for k, _, f in COLUMNS)

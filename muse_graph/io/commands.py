@@ -15,6 +15,7 @@ from muse_graph.config import TopicMap
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.io.registry import FORMATS, guess_output_format, read_recording, save_recording
 from muse_graph.io.summary import summarize
+from muse_graph.paths import ensure_parent
 
 TOPIC_HELP = (
     "Bag topic of a stream, STREAM=/topic (repeatable). Streams: "
@@ -124,5 +125,5 @@ def convert_cmd(
         )
     fmt = format or guess_output_format(out)
     loaded = read_recording(inp, in_format, parse_topics(topic))
-    save_recording(loaded.recording, out, fmt, storage)
+    save_recording(loaded.recording, ensure_parent(out), fmt, storage)
     typer.echo(f"wrote {out} ({fmt}{', ' + storage if fmt == 'ros2' else ''})")

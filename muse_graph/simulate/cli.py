@@ -54,6 +54,7 @@ def simulate_cmd(
     ] = None,
 ) -> None:
     from muse_graph.io import save_recording
+    from muse_graph.paths import ensure_parent
     from muse_graph.simulate.core import simulate
 
     if noise not in ("on", "off"):
@@ -67,7 +68,7 @@ def simulate_cmd(
     if out.exists() or out.is_symlink():
         raise DataError(f"{out} already exists; refusing to overwrite it")
     rec = simulate(scenario, duration=duration, seed=seed, noise=noise == "on", **options)
-    save_recording(rec, out, format, storage)
+    save_recording(rec, ensure_parent(out), format, storage)
     typer.echo(
         f"wrote {out} ({format}{', ' + storage if format == 'ros2' else ''}): {scenario}, "
         f"{rec.duration_s:.2f} s, seed {seed}, noise {noise}"

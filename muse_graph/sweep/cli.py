@@ -32,6 +32,7 @@ def sweep_cmd(
     quiet: Annotated[bool, typer.Option("--quiet", help="No progress bar, no table.")] = False,
 ) -> None:
     """Run a parameter grid over recordings and seeds; finished runs are skipped (resumable)."""
+    from rich.markup import escape
     from rich.table import Table
 
     from muse_graph.sweep.aggregate import short_names, summary_cells, value_text
@@ -53,7 +54,7 @@ def sweep_cmd(
         table = Table(title=f"sweep {res.plan.name}: {len(runs)} runs -> {res.out_dir}")
         names = short_names(res.plan.swept)
         for head in ("run_id", "recording", "seed", *names.values(), "status"):
-            table.add_column(head)
+            table.add_column(escape(head))
         done = set(res.finished_before)
         for rid, p in runs.items():
             cells = [value_text(p.params.get(k)) for k in res.plan.swept]
@@ -64,10 +65,9 @@ def sweep_cmd(
     if not quiet:
         heads, body = summary_cells(res.summary, res.plan.swept, res.plan.spec.metrics)
         table = Table(title=f"sweep {res.plan.name}")
+        first_metric = len(heads) - len(res.plan.spec.metrics)
         for i, head in enumerate(heads):
-            table.add_column(
-                head, justify="right" if i >= len(heads) - len(res.plan.spec.metrics) else "left"
-            )
+            table.add_column(escape(head), justify="right" if i >= first_metric else "left")
         for cells in body:
             table.add_row(*cells)
         console.print(table)

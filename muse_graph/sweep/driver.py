@@ -182,20 +182,20 @@ def run_sweep(
     (out / "runs").mkdir(parents=True, exist_ok=True)
     _write_plan(out, plan, sweep_text)
     session = f"{time.strftime('%Y%m%d-%H%M%S')}-{os.getpid()}"
-    if todo:
+    entry = {
+        "event": "sweep",
+        "session": session,
+        "time": time.time(),
+        "planned": len(runs),
+        "finished_before": len(finished),
+    }
+    if not todo:
+        # An invocation that ran nothing is on record too (so a rerun's log says it was a no-op).
+        _log(out, {**entry, "executor": None, "executed": 0})
+    else:
         with open_executor(workers, scheduler, dask_local, dask_processes) as ex:
             result.executor = ex.description
-            _log(
-                out,
-                {
-                    "event": "sweep",
-                    "session": session,
-                    "time": time.time(),
-                    "executor": ex.description,
-                    "planned": len(runs),
-                    "finished_before": len(finished),
-                },
-            )
+            _log(out, {**entry, "executor": ex.description, "executed": len(todo)})
             futures = {
                 ex.executor.submit(execute_run, p.run_id, p.config, str(p.run_dir(out))): p
                 for p in todo

@@ -3,6 +3,7 @@ other swept setting), with the spread over seeds as a band (mean ± std or min-m
 
 from __future__ import annotations
 
+import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -14,6 +15,38 @@ from matplotlib.ticker import NullLocator
 from muse_graph.sweep.aggregate import metric_heading, short_names, value_text
 
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
+# A unit at the end of a config key's description: "..., m/s" or "..., m/s (note)".
+_UNIT = re.compile(r",\s([A-Za-zµ°%][\w/²³√°%·^-]{0,11})(?=\s*[(;]|\s*$)")
+
+
+def key_unit(key: str) -> str | None:
+    """The unit of a dotted config key, read from its field description (None if none)."""
+    from pydantic import BaseModel
+
+    from muse_graph.config import Config
+
+    model: type[BaseModel] | None = Config
+    desc = None
+    for part in key.split("."):
+        fld = model.model_fields.get(part) if model is not None else None
+        if fld is None:
+            return None
+        desc = fld.description
+        ann = fld.annotation
+        candidates = (ann, *getattr(ann, "__args__", ()))
+        model = next(
+            (a for a in candidates if isinstance(a, type) and issubclass(a, BaseModel)), None
+        )
+    found = _UNIT.findall(desc or "")
+    return found[-1] if found else None
+
+
+def x_label(key: str | None, short: str) -> str:
+    """The x axis label: the key's short name with its unit, e.g. ``v_slip [m/s]``."""
+    if key is None:
+        return "recording"
+    unit = key_unit(key)
+    return f"{short} [{unit}]" if unit else short
 
 
 def _numeric(values: Sequence[Any]) -> bool:
@@ -58,6 +91,7 @@ def plot_sweep(
         parts += [f"{names[k]}={value_text(r['params'].get(k))}" for k in lines_by]
         groups.setdefault(", ".join(parts), (est, []))[1].append(r)
 
+    multi_seed = max(int(r.get("n", 1)) for r in summary) >= 2
     axes = fig.subplots(len(metrics), 1, sharex=True, squeeze=False)[:, 0]
     for ax, metric in zip(axes, metrics, strict=True):
         for gi, (label, (est, members)) in enumerate(groups.items()):
@@ -88,7 +122,8 @@ def plot_sweep(
                 markersize=3,
                 label=label,
             )
-            ax.fill_between(px, plo, phi, color=style["color"], alpha=0.2, linewidth=0)
+            if multi_seed:
+                ax.fill_between(px, plo, phi, color=style["color"], alpha=0.2, linewidth=0)
         ax.set_ylabel(metric_heading(metric))
         ax.grid(True)
         if log_x and numeric:
@@ -101,9 +136,12 @@ def plot_sweep(
         axes[-1].set_xticks(ticks, [f"{t:g}" for t in ticks])
     else:
         axes[-1].set_xticks(range(len(xs_all)), [str(v) for v in xs_all])
-    axes[-1].set_xlabel(names.get(x, x) if x else "recording")
-    spread = "min-max" if band == "minmax" else "± 1 std"
-    axes[0].set_title(f"mean over seeds, band {spread}")
+    axes[-1].set_xlabel(x_label(x, names.get(x, x) if x else ""))
+    if not multi_seed:
+        axes[0].set_title("one seed per point: no spread band")
+    else:
+        spread = "min-max" if band == "minmax" else "± 1 std"
+        axes[0].set_title(f"mean over seeds, band {spread}")
     handles, labels = axes[0].get_legend_handles_labels()
     if len(groups) <= 3:
         axes[0].legend(handles, labels, loc="best")

@@ -120,3 +120,18 @@ def test_lines_split_by_other_keys_but_not_tied_ones() -> None:
     (ax,) = plot_sweep(fig, s, ["ate_trans_rmse_m"], KEY, ["frontend.camera"])
     labels = sorted(str(line.get_label()) for line in ax.get_lines())
     assert labels == ["MUSE filter, camera=false", "MUSE filter, camera=true"], labels
+
+
+def test_figure_x_label_has_the_unit_and_one_seed_draws_no_band() -> None:
+    # v_slip's config description ends in "m/s": the axis must say so
+    one_seed = summarize([row(v, 0, "filter", v) for v in (0.1, 0.2)], [KEY], ["ate_trans_rmse_m"])
+    fig = Figure()
+    (ax,) = plot_sweep(fig, one_seed, ["ate_trans_rmse_m"], KEY, [])
+    assert ax.get_xlabel() == "v_slip [m/s]", f"x label with unit expected: {ax.get_xlabel()!r}"
+    assert not ax.collections, "one seed has no spread: no band may be drawn"
+    assert "std" not in ax.get_title(), f"no '± std' with one seed: {ax.get_title()!r}"
+    rows = [row(v, s, "filter", v + s) for v in (0.1, 0.2) for s in (0, 1)]
+    two = summarize(rows, [KEY], ["ate_trans_rmse_m"])
+    fig2 = Figure()
+    (ax2,) = plot_sweep(fig2, two, ["ate_trans_rmse_m"], KEY, [])
+    assert "± 1 std" in ax2.get_title() and len(ax2.collections) == 1, ax2.get_title()
