@@ -347,7 +347,8 @@ def transform_to_yaml(value: Transform) -> str | list[float]:
 class Meta:
     """What a recording says about itself (``meta.yaml`` in a CSV folder).
 
-    robot: a built-in model name (e.g. ``aliengo``) or a URDF path, relative to ``base_dir``.
+    robot: a built-in model name (e.g. ``aliengo``) or a URDF path, relative to ``base_dir``;
+    "" when the recording does not say (then the run config must name it).
     legs: leg name -> foot frame name in the URDF, in the robot's order.
     T_b_imu, T_b_c: (4, 4) transforms of the IMU and camera frames expressed in the base, or the
     name of a URDF frame to read them from.
@@ -355,7 +356,7 @@ class Meta:
     """
 
     sequence: str = "unnamed"
-    robot: str = "aliengo"
+    robot: str = ""
     legs: dict[str, str] = field(default_factory=dict)
     T_b_imu: Transform = field(default_factory=lambda: np.eye(4))
     T_b_c: Transform = field(default_factory=lambda: np.eye(4))
@@ -369,7 +370,7 @@ class Meta:
         """Plain YAML-able dict (transforms as 7-lists or frame names)."""
         d: dict[str, Any] = {
             "sequence": self.sequence,
-            "robot": self.robot,
+            **({"robot": self.robot} if self.robot else {}),
             "legs": dict(self.legs),
             "T_b_imu": transform_to_yaml(self.T_b_imu),
             "T_b_c": transform_to_yaml(self.T_b_c),
@@ -377,6 +378,24 @@ class Meta:
         }
         d.update(self.extra)
         return d
+
+    def is_default(self) -> bool:
+        """True when the meta says nothing a reader would not assume anyway (no robot, legs,
+        extrinsics, gravity or extra keys): writers then write no meta at all."""
+        eye = np.eye(4)
+
+        def identity(t: Transform) -> bool:
+            return not isinstance(t, str) and bool(np.array_equal(np.asarray(t), eye))
+
+        return (
+            self.sequence == "unnamed"
+            and not self.robot
+            and not self.legs
+            and identity(self.T_b_imu)
+            and identity(self.T_b_c)
+            and self.gravity == 9.81
+            and not self.extra
+        )
 
     @classmethod
     def from_dict(cls, d: dict[str, Any], base_dir: Path | None = None) -> Meta:
@@ -388,7 +407,7 @@ class Meta:
             raise RecordingError("meta.legs must map leg name -> foot frame")
         return cls(
             sequence=str(d.get("sequence", "unnamed")),
-            robot=str(d.get("robot", "aliengo")),
+            robot=str(d.get("robot") or ""),
             legs={str(k): str(v) for k, v in legs.items()},
             T_b_imu=transform_from_yaml(d.get("T_b_imu", [0, 0, 0, 1, 0, 0, 0]), "meta.T_b_imu"),
             T_b_c=transform_from_yaml(d.get("T_b_c", [0, 0, 0, 1, 0, 0, 0]), "meta.T_b_c"),

@@ -27,7 +27,9 @@ def run_cmd(
         typer.Option("--set", help="Override a key: --set frontend.slip.v_slip=0.2 (YAML scalar)."),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing --out.")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bars, no table.")] = False,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", help="No progress bars, no table; warnings still print.")
+    ] = False,
     help_config: Annotated[
         bool, typer.Option("--help-config", help="Print every config key with its default.")
     ] = False,
@@ -42,7 +44,16 @@ def run_cmd(
         raise ConfigError("run needs a CONFIG file (or --help-config)")
     from muse_graph.experiment import run_experiment
 
-    run_experiment(config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet)
+    result = run_experiment(
+        config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet
+    )
+    if quiet:  # --quiet hides progress and tables, not problems
+        from rich.console import Console
+        from rich.markup import escape
+
+        err = Console(stderr=True, soft_wrap=True, highlight=False)
+        for w in result.warnings:
+            err.print("[yellow]warning:[/yellow]", escape(w))
 
 
 def compare_cmd(

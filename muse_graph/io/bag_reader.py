@@ -2,7 +2,8 @@
 
 Topics come from a :class:`~muse_graph.config.TopicMap`. ``imu`` and ``joint_states`` are required.
 A topic the map names explicitly (``TopicMap.explicit()``) must exist; an optional default topic
-that is absent leaves its stream None. Errors list the topics the bag has.
+that is absent leaves its stream None. Errors list the topics the bag has. A default topic that
+is absent is looked for by message type (:mod:`muse_graph.io.topic_guess`), said in a note.
 
 Timestamps are the messages' ``header.stamp`` (not the bag's log time). Feet: the legs are
 ``meta.legs`` when the bag carries ``/muse_graph/meta``, otherwise every topic matching the
@@ -35,6 +36,7 @@ from muse_graph.io import rosmsg as rm
 from muse_graph.io.fastcodec import Leaf, get_leaf
 from muse_graph.io.loaded import LoadedRecording
 from muse_graph.io.metadoc import meta_from_yaml
+from muse_graph.io.topic_guess import ambiguous, candidates, leg_topics
 from muse_graph.recording import (
     CameraStream,
     FeetStream,
@@ -78,6 +80,8 @@ _EXPECTED = {
     "groundtruth": (rm.POSE_STAMPED, rm.ODOMETRY),
     "meta": (rm.STRING,),
 }
+# Streams found by message type when their default topic is absent (see topic_guess).
+_BY_TYPE = ("imu", "joint_states", "camera")
 
 
 def read_bag(
@@ -113,6 +117,9 @@ class _Reader:
         self.policy = policy
         self.available = {name: info.msgtype or "?" for name, info in reader.topics.items()}
         self.notes: list[str] = []
+        # topics a type-based guess must not take (the ground truth may be an Odometry too)
+        self._taken = {str(topics.groundtruth)}
+        self._feet_guessed: str | None = None
 
     # -- topic resolution ---------------------------------------------------------------
 
@@ -131,13 +138,35 @@ class _Reader:
         """The topic of stream ``key`` if present (checking its type), else None or an error."""
         topic = str(getattr(self.topics, key))
         if topic not in self.available:
-            if required:
-                raise self._missing(key, topic, "required")
             if key in self.topics.explicit():
                 raise self._missing(key, topic, "explicitly configured")
-            return None
+            found = self._by_type(key, topic, required)
+            if found is None and required:
+                raise self._missing(key, topic, "required")
+            return found
         self._check_type(key, topic)
+        self._taken.add(topic)
         return topic
+
+    def _by_type(self, key: str, topic: str, required: bool) -> str | None:
+        """The bag's only topic of stream ``key``'s type, said in one note; several: an error
+        for a required stream, a note for an optional one."""
+        if key not in _BY_TYPE:
+            return None
+        msgtype = _EXPECTED[key][0]
+        found = candidates(self.available, _EXPECTED[key], self._taken)
+        if len(found) == 1:
+            self.notes.append(f"{key}: no {topic}; using {found[0]}, the only {msgtype} topic")
+            self._taken.add(found[0])
+            return found[0]
+        if len(found) > 1 and required:
+            raise DataError(f"{self.path}: {ambiguous(key, msgtype, found)}")
+        if found:
+            self.notes.append(
+                f"{key}: {len(found)} {msgtype} topics ({', '.join(found)}), none used; "
+                f"set dataset.topics.{key} to use one"
+            )
+        return None
 
     def _check_type(self, key: str, topic: str) -> None:
         typ = self.available[topic]
@@ -170,9 +199,30 @@ class _Reader:
                     present[m.group(1)] = t
             if explicit and not present:
                 raise self._missing("feet_wrench", pattern, "explicitly configured")
+        if not present and not explicit:
+            present = self._feet_by_type(list(meta.legs) if meta is not None else [])
         for t in present.values():
             self._check_type("feet_wrench", t)
         return present
+
+    def _feet_by_type(self, legs: list[str]) -> dict[str, str]:
+        """One WrenchStamped topic per leg whose name holds the leg name (see topic_guess)."""
+        wrenches = candidates(self.available, (rm.WRENCH,))
+        if not wrenches:
+            return {}
+        try:
+            picked = leg_topics(wrenches, legs or None)
+        except DataError as exc:
+            raise DataError(f"{self.path}: {exc}") from None
+        if picked is None:
+            self.notes.append(
+                f"feet: {len(wrenches)} {rm.WRENCH} topics, but not one per leg by name; none "
+                "used (set dataset.topics.feet_wrench, a pattern with {leg})"
+            )
+            return {}
+        self._feet_guessed = ", ".join(picked.values())
+        self.notes.append(f"feet: no {self.topics.feet_wrench}; using {self._feet_guessed}")
+        return picked
 
     # -- messages -> columns -----------------------------------------------------------------
 
@@ -380,7 +430,8 @@ class _Reader:
         sources = {
             "imu": imu_t,
             "joints": js_t,
-            "feet": _feet_source(self.topics.feet_wrench, list(feet_t), contact_t, labels_t),
+            "feet": self._feet_guessed
+            or _feet_source(self.topics.feet_wrench, list(feet_t), contact_t, labels_t),
             "camera": cam_t or str(self.topics.camera),
             "groundtruth": gt_t or str(self.topics.groundtruth),
         }

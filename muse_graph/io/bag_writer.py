@@ -278,10 +278,11 @@ def topic_data(
 ) -> list[TopicData]:
     """Every topic the recording fills (see the module docstring for the layout)."""
     out = [
-        _meta(rec, ts, topics.meta),
         _imu(rec.imu, ts, version, topics.imu),
         _joints(rec.joints, ts, version, topics.joint_states),
     ]
+    if not rec.meta.is_default():  # never invent a meta topic the source did not have
+        out.insert(0, _meta(rec, ts, topics.meta))
     if rec.feet is not None:
         feet = rec.feet
         for k, leg in enumerate(feet.legs):

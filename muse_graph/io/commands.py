@@ -64,7 +64,8 @@ def inspect_cmd(
     m = rec.meta
     console = _console()
     console.print(
-        f"[bold]{path}[/bold] ({loaded.format}): sequence {m.sequence!r}, robot {m.robot}, "
+        f"[bold]{path}[/bold] ({loaded.format}): sequence {m.sequence!r}, "
+        f"robot {m.robot or 'unset'}, "
         f"legs {', '.join(m.legs) or '-'}, duration {rec.duration_s:.3f} s"
     )
     table = Table(show_header=True, header_style="bold")

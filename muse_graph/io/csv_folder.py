@@ -126,7 +126,8 @@ def write_csv_folder(rec: Recording, path: Path) -> None:
             blocks.append(g.velocity)
         _write_table(path / FILES["groundtruth"], header, g.t_ns, blocks)
 
-    (path / META_FILE).write_text(meta_to_yaml(rec.meta))
+    if not rec.meta.is_default():  # never invent a meta.yaml the source did not have
+        (path / META_FILE).write_text(meta_to_yaml(rec.meta))
 
 
 # -- reading ----------------------------------------------------------------------------------
@@ -351,6 +352,9 @@ def read_csv_folder(path: Path, policy: InputPolicy | None = None) -> LoadedReco
         meta = meta_from_yaml(meta_path.read_text(), str(meta_path), path)
     else:
         meta = Meta(base_dir=path)
-        notes.append(f"no {META_FILE}: default meta used")
+        notes.append(
+            f"no {META_FILE} in {path}: the robot and its legs must come from the config "
+            "(robot.model, robot.legs); T_b_imu is identity unless robot.T_b_imu is set"
+        )
     rec = Recording(meta=meta, **streams)  # type: ignore[arg-type]
     return LoadedRecording(rec, "csv", dict(FILES), notes)

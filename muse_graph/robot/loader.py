@@ -21,6 +21,12 @@ BUILTIN: dict[str, dict[str, str]] = {
 }
 
 
+NO_ROBOT = (
+    "no robot: set robot.model in the config, or robot: in meta.yaml "
+    f"(built-in: {', '.join([*BUILTIN, *EXTRA_ROBOTS])}; or a URDF path)"
+)
+
+
 def load_robot(
     name_or_path: str | Path,
     legs: Mapping[str, str] | None = None,
@@ -34,6 +40,8 @@ def load_robot(
     Raises RobotError for an unknown name, an unreadable URDF or a missing foot frame.
     """
     key = str(name_or_path)
+    if not key:
+        raise RobotError(NO_ROBOT)
     if key in BUILTIN:
         return from_urdf(MODELS_DIR / f"{key}.urdf", legs or BUILTIN[key], name=key)
     path = Path(key).expanduser()

@@ -52,10 +52,15 @@ def test_missing_required_imu_lists_topics(
 ) -> None:
     out = tmp_path / "other_imu.bag"
     save_recording(make_rec(camera=False), out, "ros1", topics=TopicMap(imu="/vectornav/imu"))
+    # the bag's only Imu topic is taken by type (issue 20 item 5) ...
+    loaded = read_recording(out)
+    assert loaded.sources["imu"] == "/vectornav/imu", loaded.sources
+    assert any("using /vectornav/imu" in n for n in loaded.notes), loaded.notes
+    # ... but a topic the user names must exist
     with pytest.raises(DataError) as err:
-        load_recording(out)
+        load_recording(out, topics=TopicMap(imu="/imu"))
     msg = str(err.value)
-    assert "required" in msg and "'/imu'" in msg, f"says /imu is required: {msg}"
+    assert "explicitly configured" in msg and "'/imu'" in msg, f"says /imu is missing: {msg}"
     assert "/vectornav/imu (sensor_msgs/msg/Imu)" in msg, f"lists the topic with its type: {msg}"
 
 

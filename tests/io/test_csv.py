@@ -101,7 +101,8 @@ def test_minimal_folder_without_meta(tmp_path: Path, folder: Path) -> None:
     shutil.copy(folder / "joints.csv", mini)
     rec = load_recording(mini)
     assert rec.feet is None and rec.camera is None and rec.groundtruth is None, "optional files"
-    assert rec.meta.base_dir == mini and rec.meta.robot == "aliengo", "default meta"
+    assert rec.meta.base_dir == mini, "relative paths refer to the folder"
+    assert rec.meta.robot == "", "no meta.yaml: no robot is invented (issue 20 item 1)"
 
 
 def test_same_recording_after_shuffle_free_reload(
