@@ -45,6 +45,15 @@ _Yaml12FloatLoader.add_implicit_resolver(
 )
 
 
+def yaml_error_line(exc: yaml.YAMLError) -> str:
+    """One line for a YAML parser error: where and what (the parser's own text spans 8 lines)."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or getattr(exc, "context", None) or type(exc).__name__
+    if mark is None:
+        return str(problem)
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
+
+
 def yaml_load(text: str) -> Any:
     """Parse YAML text, reading exponent floats such as ``1e-3`` as numbers."""
     return yaml.load(text, Loader=_Yaml12FloatLoader)
@@ -739,7 +748,7 @@ def load_config(path: Path | None, overrides: list[str] | None = None) -> Config
         except FileNotFoundError:
             raise ConfigError(f"config file not found: {path}") from None
         except yaml.YAMLError as exc:
-            raise ConfigError(f"config {path} is not valid YAML: {exc}") from None
+            raise ConfigError(f"config {path} is not valid YAML: {yaml_error_line(exc)}") from None
         if loaded is not None and not isinstance(loaded, dict):
             raise ConfigError(f"config {path} must be a mapping at the top level")
         data = loaded or {}

@@ -133,6 +133,21 @@ def write_csv_folder(rec: Recording, path: Path) -> None:
 # -- reading ----------------------------------------------------------------------------------
 
 
+def _not_text(path: Path) -> DataError:
+    """The error for a CSV that holds bytes that are not UTF-8 text, naming the first bad line."""
+    raw = path.read_bytes()
+    try:
+        raw.decode("utf-8")
+        where = ""
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        where = f" line {line}: byte 0x{raw[exc.start]:02x} is not UTF-8 text"
+    return DataError(
+        f"{path}{where or ': not UTF-8 text'}; the file looks binary or corrupted "
+        "(a CSV must be plain text: re-export it, or cut the damaged rows)"
+    )
+
+
 class _Table:
     """One CSV file: its column names, int64 stamps and float values by column name."""
 
@@ -144,7 +159,7 @@ class _Table:
         except OSError as exc:
             raise DataError(f"cannot read {path}: {exc.strerror}") from None
         except UnicodeDecodeError:
-            raise DataError(f"{path}: not a text file (it is not UTF-8)") from None
+            raise _not_text(path) from None
         if not first:
             raise DataError(f"{path}: the file is empty (a CSV needs a header row and samples)")
         self.columns = [c.strip() for c in first.strip().split(",")] if first.strip() else []
@@ -165,6 +180,8 @@ class _Table:
             if table.size and table.shape[1] != k:
                 raise DataError(f"{path}: rows have {table.shape[1]} values, the header {k} names")
             self.values: F64 = table.reshape(-1, k)[:, 1:]
+        except UnicodeDecodeError:
+            raise _not_text(path) from None
         except ValueError as exc:
             # numpy appends advice about its own API after a ';' that means nothing to users
             raise DataError(f"{path}: {str(exc).split('; use')[0]}") from None

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import yaml
 
+from muse_graph.config import yaml_error_line
 from muse_graph.errors import DataError, RecordingError
 from muse_graph.recording import Meta
 
@@ -40,7 +41,7 @@ def meta_from_yaml(text: str, source: str, base_dir: Path | None) -> Meta:
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
-        raise DataError(f"{source}: meta is not valid YAML ({exc})") from None
+        raise DataError(f"{source}: meta is not valid YAML ({yaml_error_line(exc)})") from None
     if data is None:
         data = {}
     if not isinstance(data, dict):

@@ -49,6 +49,8 @@ def detect_format(path: Path) -> str:
             return "ros2"
         if (path / "imu.csv").is_file():
             return "csv"
+        if (path / "joints.csv").is_file() or (path / "meta.yaml").is_file():
+            raise DataError(f"{path}: required file imu.csv is missing (a CSV folder needs it)")
     raise DataError(f"cannot tell the format of {path}: {_EXPECTED}")
 
 

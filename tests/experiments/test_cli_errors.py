@@ -26,6 +26,7 @@ def _run(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         ("dataset:\n  path: no/such/recording\n", [], "recording not found: no/such/recording"),
         (SIM + "outputs:\n  formats: [svg]\n", [], "bad config value at 'outputs.formats.0'"),
         ("- just\n- a list\n", [], "must be a mapping"),
+        ("dataset: {path: [a,\n", [], "is not valid YAML: line 2, column 1"),
     ],
 )
 def test_bad_config_is_one_line_exit_2_and_leaves_nothing(

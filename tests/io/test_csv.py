@@ -157,3 +157,34 @@ def test_bad_meta_yaml(folder: Path) -> None:
     (folder / "meta.yaml").write_text("T_b_imu: [1, 2, 3]\n")
     with pytest.raises(DataError, match=r"meta\.yaml.*T_b_imu must be"):
         load_recording(folder)
+
+
+def test_missing_imu_csv_beside_joints_csv(folder: Path) -> None:
+    # issue 20: without imu.csv the folder used to be "of unknown format"
+    (folder / "imu.csv").unlink()
+    with pytest.raises(DataError, match=r"required file imu\.csv is missing"):
+        load_recording(folder)
+
+
+def test_broken_meta_yaml_is_one_line_naming_the_line(folder: Path) -> None:
+    (folder / "meta.yaml").write_text("sequence: s\nrobot: aliengo\nlegs: {FL: FL_foot\n  T: [1\n")
+    with pytest.raises(DataError) as err:
+        load_recording(folder)
+    msg = str(err.value)
+    assert "\n" not in msg, f"one line, not the parser's multi-line report: {msg!r}"
+    assert "meta.yaml" in msg and "not valid YAML (line 4" in msg, msg
+
+
+def test_binary_csv_names_file_and_line(folder: Path) -> None:
+    imu = folder / "imu.csv"
+    lines = imu.read_bytes().split(b"\n")
+    lines[7] = lines[7][:5] + b"\xe8\x00\xff" + lines[7][5:]  # line 8 of the file
+    imu.write_bytes(b"\n".join(lines))
+    with pytest.raises(DataError) as err:
+        load_recording(folder)
+    msg = str(err.value)
+    assert msg.startswith(f"{imu} line 8: byte 0xe8 is not UTF-8 text"), msg
+    assert "binary or corrupted" in msg and "\n" not in msg, msg
+    imu.write_bytes(b"\xff\xfe" + b"\x00" * 20)
+    with pytest.raises(DataError, match=r"imu\.csv line 1: byte 0xff is not UTF-8"):
+        load_recording(folder)
