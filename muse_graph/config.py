@@ -11,7 +11,14 @@ from pathlib import Path
 from typing import Any, Literal, get_args
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from muse_graph.errors import ConfigError
 
@@ -147,6 +154,34 @@ class DatasetConfig(StrictModel):
         description="sort a stream whose timestamps go backwards (false: stop naming the stream "
         "and index)",
     )
+    start_s: float | None = Field(
+        None,
+        ge=0,
+        description="keep only samples from this time on, seconds from the recording's first "
+        "stamp (applied before every check, so a log can start at its rest), s",
+    )
+    end_s: float | None = Field(
+        None,
+        gt=0,
+        description="keep only samples before this time, seconds from the recording's first "
+        "stamp, s",
+    )
+    joint_names: dict[str, str] = Field(
+        default_factory=dict,
+        description="rename the log's joints to the URDF's, {log name: URDF name} (e.g. "
+        "{FL_hip: FL_hip_joint}); joints not listed keep their names",
+    )
+    leg_names: dict[str, str] = Field(
+        default_factory=dict,
+        description="rename the log's legs (feet columns or topics, meta legs) to the robot's, "
+        "{log name: robot leg}",
+    )
+
+    @model_validator(mode="after")
+    def _check_crop(self) -> DatasetConfig:
+        if self.start_s is not None and self.end_s is not None and self.end_s <= self.start_s:
+            raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
+        return self
 
 
 class RobotConfig(StrictModel):

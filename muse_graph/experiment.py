@@ -22,6 +22,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from muse_graph.config import ESTIMATORS, Config, load_config
+from muse_graph.dataset_prep import prepare as prepare_recording
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.evaluation import score, settings
 from muse_graph.metrics import Trajectory
@@ -366,6 +367,8 @@ def run_experiment(
             rec = recording
         else:
             rec = load_input(cfg, data, config_path.parent if config_path else None, input_notes)
+        rec, prep_notes = prepare_recording(rec, cfg.dataset)  # crop, renames: before checks
+        input_notes += prep_notes
         rec, check_notes = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
         robot, rec = resolve_robot(cfg, rec)
         runs, fr, warnings = run_estimators(cfg, rec, robot, step)
