@@ -57,6 +57,20 @@ def load_comparison(dirs: Sequence[Path]) -> Comparison:
     return Comparison(labels, rows_of_runs(docs))
 
 
+def _check_metric(key: str) -> None:
+    if key not in ESTIMATOR_METRIC_KEYS:
+        raise ConfigError(
+            f"unknown metric {key!r}; choose one of {', '.join(ESTIMATOR_METRIC_KEYS)}"
+        )
+
+
+def has_values(comp: Comparison, key: str) -> bool:
+    """True when at least one run and estimator has a value of ``key`` (runs without ground
+    truth have no ATE/RPE). An unknown key is a ConfigError."""
+    _check_metric(key)
+    return any(v is not None for per in comp.values(key).values() for v in per.values())
+
+
 def write_bar_chart(
     comp: Comparison,
     stem: Path,
@@ -68,10 +82,7 @@ def write_bar_chart(
     from muse_graph.plots import COLUMN_WIDTH_IN, new_figure, paper_style, plot_metric_bars
     from muse_graph.tables import COLUMNS
 
-    if key not in ESTIMATOR_METRIC_KEYS:
-        raise ConfigError(
-            f"unknown metric {key!r}; choose one of {', '.join(ESTIMATOR_METRIC_KEYS)}"
-        )
+    _check_metric(key)
     head = next((h for k, h, _ in COLUMNS if k == key), key)
     from muse_graph.plots import save_figure
 

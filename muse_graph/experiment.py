@@ -44,7 +44,9 @@ if TYPE_CHECKING:
     from muse_graph.run_figures import ContactData
 
 SMOOTHER_NAMES = ("isam2", "isam2_online", "batch", "fixed_lag")
-NO_GT_WARNING = "no ground truth in the recording: no metrics were computed"
+NO_GT_WARNING = (
+    "no ground truth in the recording: no metrics were computed; the figures show the estimates"
+)
 
 
 @dataclass

@@ -72,7 +72,7 @@ def compare_cmd(
     ] = "ate_trans_rmse_m",
 ) -> None:
     """One table of every estimator across several run folders."""
-    from muse_graph.compare import load_comparison, write_bar_chart
+    from muse_graph.compare import has_values, load_comparison, write_bar_chart
     from muse_graph.paths import ensure_parent
     from muse_graph.tables import rich_rows_table, table_console
 
@@ -83,5 +83,10 @@ def compare_cmd(
     if csv is not None:
         ensure_parent(csv).write_text(comp.csv())
     if plot is not None:
+        if not has_values(comp, metric):
+            typer.echo(
+                f"note: no run has {metric} (no ground truth?): no bar chart written", err=True
+            )
+            return
         for p in write_bar_chart(comp, plot.with_suffix("") if plot.suffix else plot, metric):
             typer.echo(f"wrote {p}")

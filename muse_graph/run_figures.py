@@ -95,9 +95,11 @@ def build_run_figures(
     ``contacts`` (needs contact data) and ``metric_bars`` (needs metrics).
     """
     figs: dict[str, Figure] = {}
+    scored = {n: m for n, m in metrics.items() if m.get("ate_trans_rmse_m") is not None}
     fig = new_figure(DOUBLE_WIDTH_IN, 3.2)
+    # no tables without scores (no ground truth): the curves take the whole width
     plot_xyz_with_tables(
-        fig, xyz_series(trajectories, t0_ns), fig2_tables(metrics) if metrics else (), t0_s=0.0
+        fig, xyz_series(trajectories, t0_ns), fig2_tables(scored) if scored else (), t0_s=0.0
     )
     figs["fig2_xyz"] = fig
 
@@ -112,7 +114,6 @@ def build_run_figures(
             figs["error_time"] = err_fig
     if contacts is not None:
         figs["contacts"] = _contact_figure(contacts, t0_ns)
-    scored = {n: m for n, m in metrics.items() if m.get("ate_trans_rmse_m") is not None}
     if scored:
         fig = new_figure(height_in=2.2)
         groups = {

@@ -19,6 +19,7 @@ from muse_graph.plots.style import (
     paper_style,
     save_figure,
     style_of,
+    trajectory_style,
 )
 from muse_graph.plots.topdown import plot_topdown
 
@@ -37,5 +38,6 @@ __all__ = [
     "plot_xyz_with_tables",
     "save_figure",
     "style_of",
+    "trajectory_style",
     "true_runs",
 ]

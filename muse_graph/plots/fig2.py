@@ -11,7 +11,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
-from muse_graph.plots.style import label_of, style_of
+from muse_graph.plots.style import label_of, trajectory_style
 
 F64 = NDArray[np.float64]
 
@@ -78,7 +78,7 @@ def plot_xyz_with_tables(
         ax = fig.add_subplot(gs[row, 0], sharex=first)
         first = first or ax
         for i, (name, (t, p)) in enumerate(series.items()):
-            ax.plot(np.asarray(t) - t0, np.asarray(p)[:, row], **style_of(name, i))
+            ax.plot(np.asarray(t) - t0, np.asarray(p)[:, row], **trajectory_style(name, i, len(t)))
         ax.set_ylabel(f"{comp} [m]")
         ax.grid(True)
         if row < 2:

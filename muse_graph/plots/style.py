@@ -35,15 +35,32 @@ PAPER_RC: dict[str, Any] = {
 }
 
 # name -> (legend label, colour, line style). Unknown names fall back to the colour cycle.
-ESTIMATOR_STYLE: dict[str, tuple[str, str, str]] = {
-    "groundtruth": ("ground truth", "black", "-"),
-    "camera": ("camera (T265)", "tab:orange", "-"),
+# Line styles are dash tuples (offset, (on, off, ...)) in units of the line width.
+ESTIMATOR_STYLE: dict[str, tuple[str, str, Any]] = {
+    "groundtruth": ("ground truth", "black", (0, (4.0, 2.0))),
+    "camera": ("camera (T265)", "tab:orange", (0, (1.5, 1.5))),
     "filter": ("MUSE filter", "tab:blue", "-"),
-    "isam2": ("iSAM2", "tab:green", "--"),
+    "isam2": ("iSAM2", "tab:green", (0, (6.0, 2.0))),
     "isam2_online": ("iSAM2 online", "tab:olive", ":"),
-    "batch": ("batch LM", "tab:red", "--"),
+    "batch": ("batch LM", "tab:red", (0, (2.0, 2.0))),
     "fixed_lag": ("fixed-lag", "tab:purple", "-."),
 }
+
+# Trajectory layers: name -> (line width, zorder, marker, marker phase as a fraction of the
+# marker spacing). Lines drawn later (higher zorder) are
+# thinner and dashed differently, so two estimates on the same path both stay visible (iSAM2 and
+# batch often coincide); the ground truth lies on top, thin and dashed, so that it is never hidden
+# under the estimates. Markers at staggered samples tell the smoothers apart in print.
+TRAJECTORY_LAYER: dict[str, tuple[float, float, str | None, float]] = {
+    "filter": (2.2, 2.0, None, 0.0),
+    "camera": (1.3, 2.1, None, 0.0),
+    "isam2": (1.25, 2.2, "o", 0.0),
+    "isam2_online": (1.0, 2.3, "v", 0.25),
+    "batch": (0.9, 2.4, "s", 0.5),
+    "fixed_lag": (0.8, 2.5, "^", 0.75),
+    "groundtruth": (0.8, 3.0, None, 0.0),
+}
+MARKS_PER_LINE = 10
 
 
 def label_of(name: str) -> str:
@@ -58,6 +75,23 @@ def style_of(name: str, index: int = 0) -> dict[str, Any]:
         return {"label": label, "color": color, "linestyle": ls}
     cycle = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
     return {"label": name, "color": cycle[index % len(cycle)], "linestyle": "-"}
+
+
+def trajectory_style(name: str, index: int = 0, n_points: int = 0) -> dict[str, Any]:
+    """Line keyword arguments for a trajectory of ``n_points`` samples: :func:`style_of` plus
+    the width, zorder and sparse markers of :data:`TRAJECTORY_LAYER` (unknown names: drawn
+    above the known estimators, thinner each, with the colour cycle)."""
+    st = style_of(name, index)
+    if name in TRAJECTORY_LAYER:
+        lw, z, marker, phase = TRAJECTORY_LAYER[name]
+    else:
+        lw, z, marker, phase = max(0.5, 0.8 - 0.1 * index), 2.6 + 0.01 * index, None, 0.0
+    st.update(linewidth=lw, zorder=z)
+    if marker is not None and n_points > 1:
+        step = max(1, n_points // MARKS_PER_LINE)
+        # each layer starts its markers at another sample, so that they do not coincide
+        st.update(marker=marker, markevery=(int(phase * step), step), markersize=2.5)
+    return st
 
 
 @contextlib.contextmanager

@@ -8,7 +8,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from numpy.typing import NDArray
 
-from muse_graph.plots.style import style_of
+from muse_graph.plots.style import trajectory_style
 
 F64 = NDArray[np.float64]
 
@@ -21,10 +21,10 @@ def plot_topdown(ax: Axes, series: Mapping[str, F64]) -> None:
     """
     for i, (name, p) in enumerate(series.items()):
         p = np.asarray(p)
-        ax.plot(p[:, 0], p[:, 1], **style_of(name, i))
+        ax.plot(p[:, 0], p[:, 1], **trajectory_style(name, i, len(p)))
     if series:
         p0 = np.asarray(next(iter(series.values())))[0]
-        ax.plot([p0[0]], [p0[1]], "o", color="black", markersize=3.5, label="start")
+        ax.plot([p0[0]], [p0[1]], "o", color="black", markersize=3.5, label="start", zorder=3.5)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_aspect("equal", adjustable="datalim")
