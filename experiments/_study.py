@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -17,7 +18,8 @@ from muse_graph.run_figures import fig2_tables, xyz_series
 from muse_graph.tables import csv_table, markdown_table, rows_of_runs
 
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = ROOT / "configs"
+# the shipped configs of a source checkout; $MUSE_GRAPH_CONFIGS points elsewhere
+CONFIGS = Path(os.environ.get("MUSE_GRAPH_CONFIGS") or ROOT / "configs")
 
 
 @dataclass

@@ -21,21 +21,19 @@
 # %% tags=["parameters"]
 DURATION = None  # seconds per recording; None = each scenario's own length
 SCENARIOS = None  # list of scenario names; None = all five
-OUT = "results/notebooks/filter_vs_smoother"  # study folder, relative to the repository root
+OUT = None  # study folder; None: $MUSE_GRAPH_NOTEBOOK_OUT/<name> or results/notebooks/<name>
 
 # %%
-import sys
-from pathlib import Path
-
 from IPython.display import Image, Markdown, display
 
-ROOT = next(p for p in [Path.cwd(), *Path.cwd().parents] if (p / "experiments").is_dir())
-sys.path.insert(0, str(ROOT))
+from muse_graph.studies import load_study, study_out
 
-from experiments import filter_vs_smoother
+filter_vs_smoother = load_study("filter_vs_smoother")
 
 scenarios = SCENARIOS or filter_vs_smoother.SCENARIOS
-result = filter_vs_smoother.run(ROOT / OUT, duration=DURATION, force=True, scenarios=scenarios)
+result = filter_vs_smoother.run(
+    study_out("filter_vs_smoother", OUT), duration=DURATION, force=True, scenarios=scenarios
+)
 
 # %% [markdown]
 # ## Table

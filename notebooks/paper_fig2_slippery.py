@@ -22,22 +22,21 @@
 # %% tags=["parameters"]
 DURATION = None  # seconds of the recording; None = the scenario's own length (60 s)
 SLIPPERY_START = None  # x (m) where the slippery sheet begins; None = the scenario's (4.3 m)
-OUT = "results/notebooks/paper_fig2_slippery"  # study folder, relative to the repository root
+OUT = None  # study folder; None: $MUSE_GRAPH_NOTEBOOK_OUT/<name> or results/notebooks/<name>
 
 # %%
-import sys
-from pathlib import Path
-
 from IPython.display import Image, Markdown, display
 
-ROOT = next(p for p in [Path.cwd(), *Path.cwd().parents] if (p / "experiments").is_dir())
-sys.path.insert(0, str(ROOT))
-
-from experiments import paper_fig2_slippery
+from muse_graph.studies import load_study, study_out
 from muse_graph.tables import markdown_table
 
+paper_fig2_slippery = load_study("paper_fig2_slippery")
+
 result = paper_fig2_slippery.run(
-    ROOT / OUT, duration=DURATION, force=True, slippery_start=SLIPPERY_START
+    study_out("paper_fig2_slippery", OUT),
+    duration=DURATION,
+    force=True,
+    slippery_start=SLIPPERY_START,
 )
 
 # %% [markdown]

@@ -20,20 +20,16 @@
 
 # %% tags=["parameters"]
 DURATION = None  # seconds of the recording; None = the scenario's own length
-OUT = "results/notebooks/paper_fig2_stairs"  # study folder, relative to the repository root
+OUT = None  # study folder; None: $MUSE_GRAPH_NOTEBOOK_OUT/<name> or results/notebooks/<name>
 
 # %%
-import sys
-from pathlib import Path
-
 from IPython.display import Image, Markdown, display
 
-ROOT = next(p for p in [Path.cwd(), *Path.cwd().parents] if (p / "experiments").is_dir())
-sys.path.insert(0, str(ROOT))
+from muse_graph.studies import load_study, study_out
 
-from experiments import paper_fig2_stairs
+paper_fig2_stairs = load_study("paper_fig2_stairs")
 
-result = paper_fig2_stairs.run(ROOT / OUT, duration=DURATION, force=True)
+result = paper_fig2_stairs.run(study_out("paper_fig2_stairs", OUT), duration=DURATION, force=True)
 
 # %% [markdown]
 # ## Table: every estimator on the stairs

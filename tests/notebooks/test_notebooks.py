@@ -54,7 +54,7 @@ def test_notebook_runs_and_shows_table_and_figure(name: str, tmp_path: Path) -> 
     params, runs, n_rows = CASES[name]
     nb = jupytext.read(ROOT / "notebooks" / f"{name}.py")
     out = tmp_path / name
-    _inject(nb, {**params, "OUT": str(out)})  # absolute: ROOT / OUT keeps it
+    _inject(nb, {**params, "OUT": str(out)})
     NotebookClient(
         nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(ROOT)}}
     ).execute()
@@ -74,3 +74,32 @@ def test_notebook_runs_and_shows_table_and_figure(name: str, tmp_path: Path) -> 
     if name == "paper_fig2_slippery":
         prop = next(t for t in _outputs(nb, "text/markdown") if "no_camera_no_slip" in t)
         assert len(prop.strip().splitlines()) == 2 + 2, "proprioceptive table: slip on and off"
+
+
+@pytest.mark.slow
+def test_notebook_runs_outside_the_repository_with_its_output_from_the_environment(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # issue 20: notebooks used to find the repository through the working directory
+    elsewhere, target = tmp_path / "elsewhere", tmp_path / "target"
+    elsewhere.mkdir()
+    monkeypatch.setenv("MUSE_GRAPH_NOTEBOOK_OUT", str(target))
+    nb = jupytext.read(ROOT / "notebooks" / "paper_fig2_stairs.py")
+    _inject(nb, {"DURATION": 4.0})  # OUT left at None: the environment variable decides
+    NotebookClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(elsewhere)}}
+    ).execute()
+    out = target / "paper_fig2_stairs"
+    assert (out / "figure.png").stat().st_size > 1000, "the study folder is where the variable says"
+    assert list(elsewhere.iterdir()) == [], "nothing written into the working directory"
+
+
+def test_study_out_precedence(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from muse_graph.studies import load_study, study_out
+
+    monkeypatch.delenv("MUSE_GRAPH_NOTEBOOK_OUT", raising=False)
+    assert study_out("s") == Path("results/notebooks/s"), "default under the working directory"
+    monkeypatch.setenv("MUSE_GRAPH_NOTEBOOK_OUT", str(tmp_path))
+    assert study_out("s") == tmp_path / "s", "the environment variable"
+    assert study_out("s", "x/y") == Path("x/y"), "an explicit OUT wins"
+    assert load_study("paper_fig2_stairs").run.__name__ == "run", "the study module is found"
