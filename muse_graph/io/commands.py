@@ -9,11 +9,13 @@ from typing import Annotated
 import typer
 from pydantic import ValidationError
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from muse_graph.config import TopicMap
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.io.registry import FORMATS, guess_output_format, read_recording, save_recording
+from muse_graph.io.sanity import sanity_lines
 from muse_graph.io.summary import summarize
 from muse_graph.paths import ensure_parent
 
@@ -74,6 +76,7 @@ def inspect_cmd(
         ("topic / file", "left"),
         ("count", "right"),
         ("rate Hz", "right"),
+        ("jitter ms", "right"),
         ("duration s", "right"),
         ("max gap s", "right"),
         ("gaps >2x", "right"),
@@ -82,21 +85,24 @@ def inspect_cmd(
         table.add_column(col, justify=just)  # type: ignore[arg-type]
     for s in summarize(loaded):
         if not s.present:
-            table.add_row(s.name, s.source, "absent", "", "", "", "", "", style="dim")
+            table.add_row(s.name, s.source, "absent", "", "", "", "", "", "", style="dim")
             continue
         table.add_row(
             s.name,
             s.source,
             str(s.count),
             _num(s.rate_hz, ".2f"),
+            _num(s.jitter_ms, ".3f"),
             _num(s.duration_s, ".3f"),
             _num(s.max_gap_s, ".4f"),
             str(s.n_gaps),
             s.fields,
         )
     console.print(table)
+    for line in sanity_lines(rec):
+        console.print(escape(line), highlight=False)
     for note in loaded.notes:
-        console.print(f"note: {note}")
+        console.print(f"note: {escape(note)}", highlight=False)
 
 
 def convert_cmd(

@@ -17,6 +17,7 @@ class StreamSummary:
 
     count: samples. rate_hz: (count - 1) / duration. duration_s: last - first stamp, s.
     max_gap_s: largest step between stamps, s. n_gaps: steps longer than 2x the median step.
+    jitter_ms: standard deviation of the steps between stamps that are not gaps, ms.
     fields: the optional fields that are present (e.g. "q, dq, tau").
     """
 
@@ -29,6 +30,7 @@ class StreamSummary:
     max_gap_s: float = float("nan")
     n_gaps: int = 0
     fields: str = ""
+    jitter_ms: float = float("nan")
 
 
 def timing(t_ns: NDArray[np.int64]) -> tuple[float, float, float, int]:
@@ -43,6 +45,16 @@ def timing(t_ns: NDArray[np.int64]) -> tuple[float, float, float, int]:
     rate = (t_ns.size - 1) / duration
     median = float(np.median(dt))
     return rate, duration, float(dt.max()) * 1e-9, int(np.count_nonzero(dt > 2.0 * median))
+
+
+def jitter_ms(t_ns: NDArray[np.int64]) -> float:
+    """Standard deviation of the steps of ``t_ns`` (N,) ns that are at most twice the median
+    step (gaps excluded), ms; NaN for fewer than 3 stamps."""
+    if t_ns.size < 3:
+        return float("nan")
+    dt = np.diff(t_ns).astype(np.float64)
+    regular = dt[dt <= 2.0 * np.median(dt)]
+    return float(regular.std()) * 1e-6
 
 
 def _fields(s: Stream) -> str:
@@ -65,6 +77,17 @@ def summarize(loaded: LoadedRecording) -> list[StreamSummary]:
             continue
         rate, duration, gap, n_gaps = timing(s.t_ns)
         out.append(
-            StreamSummary(name, source, True, len(s), rate, duration, gap, n_gaps, _fields(s))
+            StreamSummary(
+                name,
+                source,
+                True,
+                len(s),
+                rate,
+                duration,
+                gap,
+                n_gaps,
+                _fields(s),
+                jitter_ms(s.t_ns),
+            )
         )
     return out

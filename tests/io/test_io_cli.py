@@ -71,7 +71,8 @@ def test_inspect_numbers_on_the_demo_data() -> None:
     # 1250 samples at exactly 4 ms: 250.00 Hz over 4.996 s, largest step 4 ms, no gaps.
     for cell in ("imu.csv", "1250", "250.00", "4.996", "0.0040"):
         assert cell in imu, f"{cell} in imu row: {imu}"
-    assert imu.split("│")[7].strip() == "0", f"no gaps: {imu}"
+    assert imu.split("│")[8].strip() == "0", f"no gaps: {imu}"
+    assert imu.split("│")[5].strip() == "0.000", f"exact 4 ms steps have no jitter: {imu}"
     assert "200.00" in _row(res.stdout, "camera"), "camera at 200 Hz"
 
 
