@@ -33,7 +33,11 @@ def nocam_bag(tmp_path_factory: pytest.TempPathFactory, make_rec: Callable[..., 
 
 
 def _row(output: str, stream: str) -> str:
-    rows = [line for line in output.splitlines() if line.strip("│ ").startswith(stream + " ")]
+    rows = [
+        line
+        for line in output.splitlines()
+        if line.startswith("│") and line.strip("│ ").startswith(stream + " ")
+    ]
     assert len(rows) == 1, f"one table row for {stream} in:\n{output}"
     return rows[0]
 
