@@ -156,3 +156,17 @@ def test_nested_wrench_names_and_meta_legs() -> None:
         "RF": "/rf_foot/f",
     }, "meta.legs names are matched case-insensitively as words"
     assert leg_topics(["/FLOOR_force", "/x"]) is None, "a leg name must be a whole word"
+
+
+def test_the_only_odometry_topic_is_the_camera(tmp_path: Path, make_rec: object) -> None:
+    from muse_graph.config import TopicMap
+    from muse_graph.io import save_recording
+
+    rec = make_rec(camera=True)  # type: ignore[operator]
+    bag = tmp_path / "vio.bag"
+    save_recording(rec, bag, "ros1", topics=TopicMap(camera="/vio/odom"))
+    loaded = read_recording(bag)
+    assert loaded.sources["camera"] == "/vio/odom", loaded.sources
+    assert loaded.recording.camera is not None
+    np.testing.assert_array_equal(loaded.recording.camera.position, rec.camera.position)
+    assert any("camera: no /camera/odom; using /vio/odom" in n for n in loaded.notes)
