@@ -133,4 +133,6 @@ def convert_cmd(
     fmt = format or guess_output_format(out)
     loaded = read_recording(inp, in_format, parse_topics(topic))
     save_recording(loaded.recording, ensure_parent(out), fmt, storage)
+    for note in loaded.notes:  # e.g. which topics were found by type
+        typer.echo(f"note: {note}", err=True)
     typer.echo(f"wrote {out} ({fmt}{', ' + storage if fmt == 'ros2' else ''})")

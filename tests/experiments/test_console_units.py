@@ -32,10 +32,11 @@ def test_run_table_header_shows_units(tmp_path: Path) -> None:
         "estimators: [filter]\noutputs: {figures: false, progress: false}\n"
     )
     res = subprocess.run(
-        [EXE, "run", str(cfg), "--out", str(tmp_path / "r")],
+        [EXE, "run", str(cfg), "--out", str(tmp_path / "new" / "deep" / "r")],
         capture_output=True, text=True, timeout=300, cwd=tmp_path,
     )  # fmt: skip
     assert res.returncode == 0, res.stderr
+    assert (tmp_path / "new" / "deep" / "r" / "metrics.json").is_file(), "--out parents made"
     head = _header_line(res.stdout)
     for unit in UNITS:
         assert unit in head, f"heading {unit!r} lost its unit in the run table: {head!r}"

@@ -96,6 +96,7 @@ def test_csv_folder_without_meta_needs_a_robot(go1_bag: Path, tmp_path: Path) ->
     folder = tmp_path / "csv"
     res = _cli("convert", str(go1_bag), str(folder), "--format", "csv", cwd=tmp_path)
     assert res.returncode == 0, res.stderr
+    assert "note: imu: no /imu; using /trunk_imu" in res.stderr, "convert says what it picked"
     assert not (folder / "meta.yaml").exists(), "convert must not invent a meta.yaml"
     cfg = tmp_path / "c.yaml"
     cfg.write_text("estimators: [filter]\n")

@@ -128,7 +128,9 @@ def test_rerun_skips_finished_runs(sweeps: dict[str, Any]) -> None:
     assert again.executor == "", "no executor should even start when nothing is left"
     after = {rid: p.stat().st_mtime_ns for rid, p in metrics.items()}
     assert after == before, "finished run folders must not be rewritten"
-    assert len(read_log(local.out_dir)) == n_log, "nothing ran, so nothing is logged"
+    new = read_log(local.out_dir)[n_log:]
+    # issue 20: the invocation that ran nothing is on record, with no run lines
+    assert [(e["event"], e["executed"]) for e in new] == [("sweep", 0)], new
     assert (
         without_runtime((local.out_dir / "table.csv").read_text())[1:]
         == without_runtime((sweeps["dask"].out_dir / "table.csv").read_text())[1:]
