@@ -9,12 +9,15 @@ from typing import Annotated
 import typer
 from pydantic import ValidationError
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from muse_graph.config import TopicMap
 from muse_graph.errors import ConfigError, DataError
 from muse_graph.io.registry import FORMATS, guess_output_format, read_recording, save_recording
+from muse_graph.io.sanity import sanity_lines
 from muse_graph.io.summary import summarize
+from muse_graph.paths import ensure_parent
 
 TOPIC_HELP = (
     "Bag topic of a stream, STREAM=/topic (repeatable). Streams: "
@@ -63,7 +66,8 @@ def inspect_cmd(
     m = rec.meta
     console = _console()
     console.print(
-        f"[bold]{path}[/bold] ({loaded.format}): sequence {m.sequence!r}, robot {m.robot}, "
+        f"[bold]{path}[/bold] ({loaded.format}): sequence {m.sequence!r}, "
+        f"robot {m.robot or 'unset'}, "
         f"legs {', '.join(m.legs) or '-'}, duration {rec.duration_s:.3f} s"
     )
     table = Table(show_header=True, header_style="bold")
@@ -72,6 +76,7 @@ def inspect_cmd(
         ("topic / file", "left"),
         ("count", "right"),
         ("rate Hz", "right"),
+        ("jitter ms", "right"),
         ("duration s", "right"),
         ("max gap s", "right"),
         ("gaps >2x", "right"),
@@ -80,21 +85,24 @@ def inspect_cmd(
         table.add_column(col, justify=just)  # type: ignore[arg-type]
     for s in summarize(loaded):
         if not s.present:
-            table.add_row(s.name, s.source, "absent", "", "", "", "", "", style="dim")
+            table.add_row(s.name, s.source, "absent", "", "", "", "", "", "", style="dim")
             continue
         table.add_row(
             s.name,
             s.source,
             str(s.count),
             _num(s.rate_hz, ".2f"),
+            _num(s.jitter_ms, ".3f"),
             _num(s.duration_s, ".3f"),
             _num(s.max_gap_s, ".4f"),
             str(s.n_gaps),
             s.fields,
         )
     console.print(table)
+    for line in sanity_lines(rec):
+        console.print(escape(line), highlight=False)
     for note in loaded.notes:
-        console.print(f"note: {note}")
+        console.print(f"note: {escape(note)}", highlight=False)
 
 
 def convert_cmd(
@@ -124,5 +132,7 @@ def convert_cmd(
         )
     fmt = format or guess_output_format(out)
     loaded = read_recording(inp, in_format, parse_topics(topic))
-    save_recording(loaded.recording, out, fmt, storage)
+    save_recording(loaded.recording, ensure_parent(out), fmt, storage)
+    for note in loaded.notes:  # e.g. which topics were found by type
+        typer.echo(f"note: {note}", err=True)
     typer.echo(f"wrote {out} ({fmt}{', ' + storage if fmt == 'ros2' else ''})")

@@ -27,7 +27,9 @@ def run_cmd(
         typer.Option("--set", help="Override a key: --set frontend.slip.v_slip=0.2 (YAML scalar)."),
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing --out.")] = False,
-    quiet: Annotated[bool, typer.Option("--quiet", help="No progress bars, no table.")] = False,
+    quiet: Annotated[
+        bool, typer.Option("--quiet", help="No progress bars, no table; warnings still print.")
+    ] = False,
     help_config: Annotated[
         bool, typer.Option("--help-config", help="Print every config key with its default.")
     ] = False,
@@ -42,7 +44,16 @@ def run_cmd(
         raise ConfigError("run needs a CONFIG file (or --help-config)")
     from muse_graph.run.experiment import run_experiment
 
-    run_experiment(config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet)
+    result = run_experiment(
+        config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet
+    )
+    if quiet:  # --quiet hides progress and tables, not problems
+        from rich.console import Console
+        from rich.markup import escape
+
+        err = Console(stderr=True, soft_wrap=True, highlight=False)
+        for w in result.warnings:
+            err.print("[yellow]warning:[/yellow]", escape(w))
 
 
 def compare_cmd(
@@ -61,15 +72,21 @@ def compare_cmd(
     ] = "ate_trans_rmse_m",
 ) -> None:
     """One table of every estimator across several run folders."""
-    from muse_graph.run.compare import load_comparison, write_bar_chart
+    from muse_graph.paths import ensure_parent
+    from muse_graph.run.compare import has_values, load_comparison, write_bar_chart
     from muse_graph.run.tables import rich_rows_table, table_console
 
     comp = load_comparison(dirs)
     table_console().print(rich_rows_table(comp.rows))
     if markdown is not None:
-        markdown.write_text(comp.markdown())
+        ensure_parent(markdown).write_text(comp.markdown())
     if csv is not None:
-        csv.write_text(comp.csv())
+        ensure_parent(csv).write_text(comp.csv())
     if plot is not None:
+        if not has_values(comp, metric):
+            typer.echo(
+                f"note: no run has {metric} (no ground truth?): no bar chart written", err=True
+            )
+            return
         for p in write_bar_chart(comp, plot.with_suffix("") if plot.suffix else plot, metric):
             typer.echo(f"wrote {p}")
