@@ -138,6 +138,11 @@ class DatasetConfig(StrictModel):
         description="sort a stream whose timestamps go backwards (false: stop naming the stream "
         "and index)",
     )
+    gyro_units_check: bool = Field(
+        True,
+        description="stop when the motion says the gyro reads deg/s, not rad/s (false: for the "
+        "rare log that fools the check)",
+    )
 
 
 class RobotConfig(StrictModel):

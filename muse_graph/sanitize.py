@@ -11,7 +11,9 @@ Two stages (README "When things go wrong" lists what each message means):
   only the time span where both imu and joints have data. IMU and joint gaps longer than
   ``dataset.max_gap_s`` are an error naming the time. Shorter gaps, and gaps or missing ends of
   feet and ground truth, become warnings. The mean accelerometer norm at rest must lie in
-  [9.0, 10.6] m/s² (a log in g or in mg fails here with a units hint).
+  [9.0, 10.6] m/s² (a log in g or in mg fails here with a units hint), and a gyro that reads
+  deg/s instead of rad/s fails with a hint (:func:`gyro_units_evidence`; ``dataset.
+  gyro_units_check: false`` turns it off).
 
 Times in messages are seconds from the start of the run (the first IMU sample, or the start of
 the imu/joints overlap when the streams start apart).
@@ -21,13 +23,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
 
 from muse_graph.errors import RecordingError
-from muse_graph.recording import Recording, Stream
+from muse_graph.recording import ImuStream, Recording, Stream
 
 if TYPE_CHECKING:
     from muse_graph.config import DatasetConfig
@@ -41,6 +43,14 @@ GAP_PERIODS = 3.0  # an interval this many median periods long means samples are
 REST_WINDOW_S = 0.5  # length of the quiet stretch that counts as rest, s
 REST_GYRO_RMS = 0.1  # rad/s: a standing robot's gyro is noise only
 REST_ACC_REL_STD = 0.03  # relative spread of |f| at rest (walking makes it 10-50 %)
+# Gyro units. Windows (length, accelerometer smoothing), s: 0.2 s follows a trot's body sway,
+# 0.5 s slow swaying; longer windows span whole gait cycles, whose tilt change nets to ~0.
+GYRO_WINDOWS_S = ((0.2, 0.1), (0.5, 0.2))
+GYRO_MIN_CORR = 0.5  # tilt seen by gyro and accelerometer must correlate this well to compare
+# Tilt-change ratio accelerometer/gyro: 1 in rad/s, pi/180 = 0.0175 in deg/s; this splits the
+# two on a log scale (sqrt(0.0175) = 0.13), so a 5x scale error either way is still classified.
+GYRO_DEG_RATIO_MAX = 0.13
+GYRO_PEAK_MAX = 10.0  # rad/s: 99th percentile of |ω| above this is no legged base (570 deg/s)
 
 
 @dataclass(frozen=True)
@@ -50,16 +60,24 @@ class InputPolicy:
     max_gap_s: longest tolerated interval in the imu and joints streams, s.
     max_bad_fraction: largest fraction of a stream's samples that may hold NaN or inf (dropped).
     sort: sort a stream whose timestamps go backwards instead of stopping.
+
+    gyro_units_check: stop when the gyro looks like deg/s (see :func:`gyro_units_evidence`).
     """
 
     max_gap_s: float = 2.0
     max_bad_fraction: float = 0.01
     sort: bool = False
+    gyro_units_check: bool = True
 
     @classmethod
     def from_dataset(cls, ds: DatasetConfig) -> InputPolicy:
         """The policy that a config's ``dataset`` section sets."""
-        return cls(max_gap_s=ds.max_gap_s, max_bad_fraction=ds.max_bad_fraction, sort=ds.sort)
+        return cls(
+            max_gap_s=ds.max_gap_s,
+            max_bad_fraction=ds.max_bad_fraction,
+            sort=ds.sort,
+            gyro_units_check=ds.gyro_units_check,
+        )
 
 
 def clean_samples(
@@ -149,7 +167,8 @@ def check_recording(
 
     Raises RecordingError when imu or joints have fewer than 2 samples or do not overlap, when
     either has a gap over ``policy.max_gap_s``, and when the accelerometer norm at rest is
-    outside [9.0, 10.6] m/s².
+    outside [9.0, 10.6] m/s², and when the gyro looks like deg/s (unless
+    ``policy.gyro_units_check`` is false).
     """
     policy = policy or InputPolicy()
     warnings: list[str] = []
@@ -196,6 +215,8 @@ def check_recording(
         if other is not None:
             warnings.extend(_gap_warnings(other, lo, hi, at))
     warnings.extend(_check_accelerometer(rec, at))
+    if policy.gyro_units_check:
+        _check_gyro_units(rec.imu)
     return rec, warnings
 
 
@@ -268,3 +289,99 @@ def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[s
         f"imu: the accelerometer's mean norm at rest ({at(t0):.1f}–{at(t1):.1f} s) is {norm:.3g} "
         f"m/s², outside [{lo}, {hi}] m/s² (specific force in m/s², about 9.81 at rest); {hint}"
     )
+
+
+@dataclass(frozen=True)
+class GyroUnits:
+    """What the motion says about the gyro's units (see :func:`gyro_units_evidence`).
+
+    ratio: tilt change seen by the accelerometer / tilt change the gyro predicts, over the
+    windows of ``window_s``; about 1 for rad/s and pi/180 for deg/s (None: no window usable).
+    corr: correlation of the two tilt changes (3-vectors over all windows). peak: 99th
+    percentile of |ω| as logged. verdict: "deg/s", "rad/s" or "unknown" (too little motion).
+    reason: one clause saying why, for messages.
+    """
+
+    ratio: float | None
+    corr: float | None
+    window_s: float | None
+    peak: float
+    verdict: Literal["rad/s", "deg/s", "unknown"]
+    reason: str
+
+
+def _tilt_fit(
+    t_s: np.ndarray, acc: np.ndarray, gyro: np.ndarray, win: float, smooth: float
+) -> tuple[float, float] | None:
+    """(correlation, magnitude ratio) of the accelerometer's tilt change against the gyro's
+    first-order prediction -sum(ω × u dt) over consecutive windows of ``win`` s; None when the
+    log is too short. u: the unit gravity direction in the IMU frame, from |acc|-normalised
+    accelerometer means over ``smooth`` s (which damp gait accelerations). The gyro's median is
+    removed first (its bias; roll and pitch rates of a walking base average to zero)."""
+    period = float(np.median(np.diff(t_s)))
+    ns = max(1, round(smooth / period))
+    nw = max(2, round(win / period))
+    if len(t_s) < nw + 2 * ns + 4:
+        return None
+    kernel = np.ones(ns) / ns
+    a = np.stack([np.convolve(acc[:, i], kernel, mode="same") for i in range(3)], axis=1)
+    norm = np.linalg.norm(a, axis=1, keepdims=True)
+    u = a / np.where(norm > 0, norm, 1.0)
+    w = gyro - np.median(gyro, axis=0)
+    dt = np.diff(t_s, append=t_s[-1])
+    c = np.cumsum(np.cross(w, u) * dt[:, None], axis=0)
+    starts = np.arange(ns, len(t_s) - nw - ns, nw)
+    if starts.size < 3:
+        return None
+    pred = -(c[starts + nw - 1] - c[starts - 1])
+    seen = u[starts + nw] - u[starts]
+    pp, ss = float(np.sum(pred * pred)), float(np.sum(seen * seen))
+    if pp <= 0 or ss <= 0:
+        return None
+    return float(np.sum(pred * seen)) / float(np.sqrt(pp * ss)), float(np.sqrt(ss / pp))
+
+
+def gyro_units_evidence(imu: ImuStream) -> GyroUnits:
+    """Whether an IMU stream's gyro (N, 3) reads rad/s or deg/s, judged from the motion.
+
+    Rest noise cannot tell (a good deg/s gyro looks like a cheap rad/s one), so the test is the
+    attitude change: the gravity direction the accelerometer sees must turn as the integrated
+    gyro says. When both agree in shape (correlation >= GYRO_MIN_CORR) their magnitude ratio
+    decides: ~1 is rad/s, ~pi/180 deg/s. Without such motion (a robot standing or trotting in
+    place with little sway) the peak rate decides: a 99th percentile over GYRO_PEAK_MAX rad/s
+    is deg/s; otherwise the verdict is "unknown".
+    """
+    gyro, acc = imu.gyro, imu.acc
+    peak = float(np.percentile(np.linalg.norm(gyro, axis=1), 99)) if len(gyro) else 0.0
+    best: tuple[float, float, float] | None = None
+    if len(imu) >= 4:
+        for win, smooth in GYRO_WINDOWS_S:
+            fit = _tilt_fit(imu.t_s, acc, gyro, win, smooth)
+            if fit is not None and (best is None or fit[0] > best[0]):
+                best = (fit[0], fit[1], win)
+    if best is not None and best[0] >= GYRO_MIN_CORR:
+        corr, ratio, win = best
+        deg = ratio < GYRO_DEG_RATIO_MAX
+        why = (
+            f"the accelerometer sees {ratio:.3g}x the tilt change the integrated gyro predicts "
+            f"(correlation {corr:.2f} over {win:g}-s windows; 1 for rad/s, 0.0175 for deg/s)"
+        )
+        return GyroUnits(ratio, corr, win, peak, "deg/s" if deg else "rad/s", why)
+    best_corr = None if best is None else best[0]
+    if peak > GYRO_PEAK_MAX:
+        why = (
+            f"its 99th-percentile rate is {peak:.3g} rad/s, which no legged base turns at "
+            f"(over {GYRO_PEAK_MAX:g} rad/s)"
+        )
+        return GyroUnits(None, best_corr, None, peak, "deg/s", why)
+    why = "too little tilting motion to compare the gyro with the accelerometer"
+    return GyroUnits(None, best_corr, None, peak, "unknown", why)
+
+
+def _check_gyro_units(imu: ImuStream) -> None:
+    ev = gyro_units_evidence(imu)
+    if ev.verdict == "deg/s":
+        raise RecordingError(
+            f"imu: the gyro looks like deg/s, not rad/s: {ev.reason}; multiply the gyro by "
+            "pi/180 (0.017453), or set dataset.gyro_units_check: false if it is rad/s"
+        )
