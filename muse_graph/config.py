@@ -107,14 +107,37 @@ class SimulateConfig(StrictModel):
     )
 
 
+class DlsCsvConfig(StrictModel):
+    """Column meaning of the DLS benchmark layout (``format: dls-csv``; muse_graph.io.dls_csv)."""
+
+    joints: list[str] | None = Field(
+        None, description="names of the q and dq columns' joints, in column order (required)"
+    )
+    legs: list[str] | None = Field(
+        None,
+        description="legs of the contact columns, in order; default: robot.legs, else the "
+        "robot model's legs",
+    )
+    velocity_frame: Literal["none", "world", "base"] = Field(
+        "none",
+        description="frame of groundtruth.csv's velocity (undocumented upstream): world, base "
+        "(rotated into world with the ground-truth attitude), or none (dropped)",
+    )
+
+
 class DatasetConfig(StrictModel):
     """Where the recording comes from."""
 
     path: Path | None = Field(
         None, description="recording: .bag file, ROS 2 bag directory, .mcap file or CSV folder"
     )
-    format: Literal["auto", "ros1", "ros2", "csv"] = Field(
-        "auto", description="reader to use; auto guesses it from the path"
+    format: Literal["auto", "ros1", "ros2", "csv", "dls-csv"] = Field(
+        "auto",
+        description="reader to use; auto guesses it from the path (dls-csv: a folder with "
+        "sensor_data.csv, the DLS benchmark layout)",
+    )
+    dls: DlsCsvConfig = Field(
+        default_factory=DlsCsvConfig, description="column meaning of the dls-csv layout"
     )
     topics: TopicMap = Field(default_factory=TopicMap, description="topic map for ROS bags")
     simulate: SimulateConfig | None = Field(
@@ -212,8 +235,9 @@ class ContactConfig(StrictModel):
     mode: Literal["auto", "force_norm", "normal_force", "torque", "recorded"] = Field(
         "auto",
         description="auto follows the data: force_norm with full foot forces, normal_force when "
-        "only normal forces are logged, torque when there are no foot forces but joint torques; "
-        "recorded passes the robot's own contact flags through",
+        "only normal forces are logged, recorded when the feet stream holds contact flags only, "
+        "torque when there are no foot forces but joint torques; recorded passes the robot's "
+        "own contact flags through",
     )
     f_enter: float = Field(30.0, gt=0, description="enter stance above this force, N")
     f_leave: float = Field(15.0, ge=0, description="leave stance below this force, N")

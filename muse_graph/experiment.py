@@ -119,12 +119,14 @@ def load_input(
         if not path.exists():
             raise DataError(f"recording not found: {path}")
         from muse_graph.io import read_recording
+        from muse_graph.io.dls_csv import DlsLayout
 
         loaded = read_recording(
             path,
             format=cfg.dataset.format,
             topics=cfg.dataset.topics,
             policy=InputPolicy.from_dataset(cfg.dataset),
+            dls=DlsLayout.from_config(cfg),
         )
         if notes is not None:
             notes.extend(loaded.notes)

@@ -236,8 +236,9 @@ class FeetStream(Stream):
     """Foot sensing per leg (legs named as in ``robot.legs``).
 
     force: (N, L, 3) ground's force on the foot in the base frame, N; or None when only
-    normal_force: (N, L) the normal component, N, is logged. At least one of the two is given.
-    contact: (N, L) bool contact flags from the robot, optional.
+    normal_force: (N, L) the normal component, N, is logged.
+    contact: (N, L) bool contact flags from the robot (a stream may hold only these, e.g. the
+    DLS benchmark layout). At least one of force, normal_force and contact is given.
     gt_contact, gt_slip: (N, L) bool ground-truth labels (synthetic data), optional. A slip label
     means the foot slides faster than 0.01 m/s while in contact.
     """
@@ -253,8 +254,10 @@ class FeetStream(Stream):
     def _check_shapes(self) -> None:
         object.__setattr__(self, "legs", tuple(self.legs))
         n_legs = len(self.legs)
-        if self.force is None and self.normal_force is None:
-            raise RecordingError("feet: needs force (N, L, 3) or normal_force (N, L)")
+        if self.force is None and self.normal_force is None and self.contact is None:
+            raise RecordingError(
+                "feet: needs force (N, L, 3), normal_force (N, L) or contact flags (N, L)"
+            )
         if self.force is not None and self.force.shape[1:] != (n_legs, 3):
             raise RecordingError(f"feet.force must be (N, {n_legs}, 3), got {self.force.shape}")
         for f in ("normal_force", "contact", "gt_contact", "gt_slip"):
@@ -268,10 +271,13 @@ class FeetStream(Stream):
 
     @property
     def fz(self) -> F64:
-        """Normal force per foot (N, L), N: force[..., 2] when the full vector is logged."""
+        """Normal force per foot (N, L), N: force[..., 2] when the full vector is logged.
+
+        Raises RecordingError for a stream of contact flags only."""
         if self.force is not None:
             return self.force[..., 2]
-        assert self.normal_force is not None
+        if self.normal_force is None:
+            raise RecordingError("feet: the recording has contact flags but no foot forces")
         return self.normal_force
 
 

@@ -67,13 +67,16 @@ def resolve_mode(mode: str, feet: FeetStream | None, joints: JointStream) -> str
             return "force_norm"
         if feet is not None and feet.normal_force is not None:
             return "normal_force"
+        if feet is not None and feet.contact is not None:
+            return "recorded"  # a feet stream of flags only (e.g. the DLS benchmark layout)
         if joints.tau is not None:
             return "torque"
         raise RecordingError("contact: the recording has neither foot forces nor joint torques")
     if mode == "force_norm" and (feet is None or feet.force is None):
         raise RecordingError("contact mode force_norm needs full foot forces (feet fx, fy, fz)")
-    if mode == "normal_force" and feet is None:
-        raise RecordingError("contact mode normal_force needs a feet stream")
+    no_force = feet is None or (feet.force is None and feet.normal_force is None)
+    if mode == "normal_force" and no_force:
+        raise RecordingError("contact mode normal_force needs foot forces in a feet stream")
     if mode == "recorded" and (feet is None or feet.contact is None):
         raise RecordingError("contact mode recorded needs the robot's contact flags in feet")
     if mode == "torque" and joints.tau is None:

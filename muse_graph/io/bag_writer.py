@@ -284,7 +284,8 @@ def topic_data(
     ]
     if rec.feet is not None:
         feet = rec.feet
-        for k, leg in enumerate(feet.legs):
+        has_force = feet.force is not None or feet.normal_force is not None
+        for k, leg in enumerate(feet.legs if has_force else ()):
             out.append(_wrench(feet, k, ts, version, topics.feet_wrench.format(leg=leg)))
         if feet.contact is not None:
             out.append(_labels(feet, feet.contact, None, ts, version, topics.feet_contact))

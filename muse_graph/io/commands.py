@@ -13,6 +13,7 @@ from rich.table import Table
 
 from muse_graph.config import TopicMap
 from muse_graph.errors import ConfigError, DataError
+from muse_graph.io.dls_csv import DlsLayout
 from muse_graph.io.registry import FORMATS, guess_output_format, read_recording, save_recording
 from muse_graph.io.summary import summarize
 
@@ -40,6 +41,17 @@ def parse_topics(items: list[str] | None) -> TopicMap:
         ) from None
 
 
+CONFIG_HELP = "Run config whose dataset.dls and robot keys say what a dls-csv folder's columns are"
+
+
+def _layout(config: Path | None) -> DlsLayout | None:
+    if config is None:
+        return None
+    from muse_graph.config import load_config
+
+    return DlsLayout.from_config(load_config(config))
+
+
 def _num(x: float, fmt: str) -> str:
     return "-" if math.isnan(x) else format(x, fmt)
 
@@ -53,12 +65,16 @@ def _console() -> Console:
 def inspect_cmd(
     path: Annotated[Path, typer.Argument(help="Recording: .bag, ROS 2 bag dir, .mcap, CSV folder")],
     format: Annotated[
-        str, typer.Option("--format", help="auto, ros1, ros2 or csv (auto guesses from the path)")
+        str,
+        typer.Option(
+            "--format", help="auto, ros1, ros2, csv or dls-csv (auto guesses from the path)"
+        ),
     ] = "auto",
     topic: Annotated[list[str] | None, typer.Option("--topic", help=TOPIC_HELP)] = None,
+    config: Annotated[Path | None, typer.Option("--config", help=CONFIG_HELP)] = None,
 ) -> None:
     """Print each stream's source, sample count, rate, duration and gaps; absent streams too."""
-    loaded = read_recording(path, format, parse_topics(topic))
+    loaded = read_recording(path, format, parse_topics(topic), dls=_layout(config))
     rec = loaded.recording
     m = rec.meta
     console = _console()
@@ -108,13 +124,15 @@ def convert_cmd(
         str, typer.Option("--storage", help="ROS 2 storage: mcap or sqlite3")
     ] = "mcap",
     in_format: Annotated[
-        str, typer.Option("--in-format", help="format of IN: auto, ros1, ros2 or csv")
+        str, typer.Option("--in-format", help="format of IN: auto, ros1, ros2, csv or dls-csv")
     ] = "auto",
     topic: Annotated[
         list[str] | None, typer.Option("--topic", help="Topic map of IN. " + TOPIC_HELP)
     ] = None,
+    config: Annotated[Path | None, typer.Option("--config", help=CONFIG_HELP)] = None,
 ) -> None:
-    """Convert a recording between ROS 1, ROS 2 (mcap/sqlite3) and CSV, written atomically."""
+    """Convert a recording between ROS 1, ROS 2 (mcap/sqlite3) and CSV, written atomically
+    (a DLS benchmark folder, dls-csv, is read with the columns that --config names)."""
     if out.exists() or out.is_symlink():
         raise DataError(f"{out} already exists; refusing to overwrite it")
     if format is None and out.suffix != ".bag":
@@ -123,6 +141,6 @@ def convert_cmd(
             f"{'|'.join(FORMATS)}"
         )
     fmt = format or guess_output_format(out)
-    loaded = read_recording(inp, in_format, parse_topics(topic))
+    loaded = read_recording(inp, in_format, parse_topics(topic), dls=_layout(config))
     save_recording(loaded.recording, out, fmt, storage)
     typer.echo(f"wrote {out} ({fmt}{', ' + storage if fmt == 'ros2' else ''})")

@@ -95,8 +95,7 @@ def write_csv_folder(rec: Recording, path: Path) -> None:
             for k, leg in enumerate(f.legs):
                 header += [f"fx_{leg}", f"fy_{leg}", f"fz_{leg}"]
                 blocks.append(f.force[:, k, :])
-        else:
-            assert f.normal_force is not None
+        elif f.normal_force is not None:
             header += [f"fz_{leg}" for leg in f.legs]
             blocks.append(f.normal_force)
         for prefix, flags in (("contact_", f.contact), ("gt_contact_", f.gt_contact)):
@@ -259,9 +258,10 @@ def _joints(tab: _Table) -> JointStream:
 
 def _feet(tab: _Table) -> FeetStream:
     groups = _split_prefixed(tab, FEET_PREFIXES)
-    legs = groups["fz_"]
+    # A feet file holds forces (fz_<leg>, optionally fx_, fy_) or, without them, contact flags.
+    legs = groups["fz_"] or groups["contact_"]
     if not legs:
-        raise DataError(f"{tab.path}: no fz_<leg> columns")
+        raise DataError(f"{tab.path}: no fz_<leg> (or contact_<leg>) columns")
     for p in FEET_PREFIXES:
         if groups[p] and set(groups[p]) != set(legs):
             raise DataError(
@@ -274,7 +274,7 @@ def _feet(tab: _Table) -> FeetStream:
     force = normal = None
     if has_xy:
         force = np.stack([tab.cols([f"fx_{g}", f"fy_{g}", f"fz_{g}"]) for g in legs], axis=1)
-    else:
+    elif groups["fz_"]:
         normal = tab.cols([f"fz_{g}" for g in legs])
 
     def flags(p: str) -> NDArray[np.bool_] | None:

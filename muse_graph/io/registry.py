@@ -6,6 +6,7 @@
 | directory with ``metadata.yaml`` | ros2 |
 | ``*.mcap`` (or ``*.db3``) file | ros2, a single storage file |
 | directory with ``imu.csv`` | csv |
+| directory with ``sensor_data.csv`` | dls-csv (read only; columns named by a DlsLayout) |
 """
 
 from __future__ import annotations
@@ -20,17 +21,19 @@ from muse_graph.errors import DataError
 from muse_graph.io.bag_reader import read_bag
 from muse_graph.io.bag_writer import Storage, write_bag
 from muse_graph.io.csv_folder import read_csv_folder, write_csv_folder
+from muse_graph.io.dls_csv import SENSOR_FILE, DlsLayout, read_dls_csv
 from muse_graph.io.loaded import LoadedRecording
 from muse_graph.recording import Recording
 from muse_graph.sanitize import InputPolicy
 
 FORMATS = ("ros1", "ros2", "csv")
+INPUT_FORMATS = (*FORMATS, "dls-csv")
 Format = Literal["ros1", "ros2", "csv"]
 STORAGES = ("mcap", "sqlite3")
 
 _EXPECTED = (
     "expected a .bag file (ROS 1), a ROS 2 bag directory with metadata.yaml, a .mcap file, "
-    "or a CSV folder with imu.csv"
+    "a CSV folder with imu.csv, or a DLS benchmark folder with sensor_data.csv"
 )
 
 
@@ -49,6 +52,8 @@ def detect_format(path: Path) -> str:
             return "ros2"
         if (path / "imu.csv").is_file():
             return "csv"
+        if (path / SENSOR_FILE).is_file():
+            return "dls-csv"
     raise DataError(f"cannot tell the format of {path}: {_EXPECTED}")
 
 
@@ -57,19 +62,22 @@ def read_recording(
     format: str = "auto",
     topics: TopicMap | None = None,
     policy: InputPolicy | None = None,
+    dls: DlsLayout | None = None,
 ) -> LoadedRecording:
     """Load a recording with its provenance (see :class:`LoadedRecording`).
 
     policy: clean each stream's samples as :func:`muse_graph.sanitize.clean_samples` does,
     noting what changed in ``notes``; None (default): unsorted, repeated or non-finite samples
-    are an error.
+    are an error. dls: what the columns of a dls-csv folder are (``DlsLayout.from_config``).
     """
     path = Path(path)
     fmt = detect_format(path) if format == "auto" else format
-    if fmt not in FORMATS:
-        raise DataError(f"unknown format {format!r}; expected auto, {', '.join(FORMATS)}")
+    if fmt not in INPUT_FORMATS:
+        raise DataError(f"unknown format {format!r}; expected auto, {', '.join(INPUT_FORMATS)}")
     if not path.exists():
         raise DataError(f"recording not found: {path}")
+    if fmt == "dls-csv":
+        return read_dls_csv(path, dls or DlsLayout(), policy)
     if fmt == "csv":
         loaded = read_csv_folder(path, policy)
         if topics is not None and topics.explicit():
