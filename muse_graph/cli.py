@@ -43,6 +43,10 @@ from muse_graph.metrics.cli import eval_cmd  # noqa: E402
 
 app.command("eval")(eval_cmd)
 
+from muse_graph.tum_figures import plot_cmd  # noqa: E402
+
+app.command("plot")(plot_cmd)
+
 from muse_graph.io.commands import convert_cmd, inspect_cmd  # noqa: E402
 
 app.command("inspect")(inspect_cmd)

@@ -76,6 +76,10 @@ def eval_cmd(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print one JSON object instead of a table.")
     ] = False,
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Also write top-down, xyz and error figures into this folder."),
+    ] = None,
 ) -> None:
     """ATE and RPE statistics of EST against REF (the same numbers as evo_ape / evo_rpe)."""
     res = evaluate_tum(
@@ -88,6 +92,14 @@ def eval_cmd(
         offset=offset,
         n_align=n_align,
     )
+    if plot is not None:
+        from muse_graph.tum_figures import align_all, make_tum_figures
+
+        ref_t = Trajectory.from_tum(ref, name="groundtruth")
+        aligned = align_all(ref_t, {est.stem: Trajectory.from_tum(est)}, align, max_diff, offset)
+        made = make_tum_figures(plot, ref_t, aligned)
+        if not as_json:
+            typer.echo(f"figures written to {plot} ({len(made)} files)")
     if as_json:
         typer.echo(json.dumps(res))
         return
