@@ -61,6 +61,10 @@ from muse_graph.simulate.cli import simulate_cmd  # noqa: E402
 
 app.command("simulate")(simulate_cmd)
 
+from muse_graph.doctor.cli import doctor_cmd  # noqa: E402
+
+app.command("doctor")(doctor_cmd)
+
 from muse_graph.sweep.cli import sweep_cmd  # noqa: E402
 
 app.command("sweep")(sweep_cmd)
