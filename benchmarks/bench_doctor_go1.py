@@ -1,0 +1,45 @@
+"""Development benchmark (issue 20 item 7): ``muse-graph doctor`` on the real Unitree Go1 log.
+
+``python -m benchmarks doctor_go1``. The log (``../shared/real/serow_go1``, GPL-3, no ground
+truth) is read in memory through ``benchmarks/convert_go1.py`` (nothing is written) and checked
+with the default config and the built-in go1 model, as a new user would first do. It prints the
+doctor's table and the acceptance of issue 20: the doctor says the foot forces are raw counts,
+not newtons, and suggests contact thresholds for every leg. Skipped without ``../shared``.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rich.console import Console
+
+from muse_graph.config import Config
+from muse_graph.doctor import examine, with_robot
+from muse_graph.doctor.cli import render
+
+
+def main() -> None:
+    try:
+        from benchmarks.convert_go1 import default_source, load_go1
+    except ImportError:
+        print("doctor on Go1: skipped (benchmarks/convert_go1.py is not in this checkout)")
+        return
+    src = default_source()
+    if src is None:
+        print("doctor on Go1: skipped (../shared/real/serow_go1/go1.csv is not there)")
+        return
+    rec = load_go1(src)
+    t0 = time.perf_counter()
+    report = examine(with_robot(rec, Config()))
+    wall = time.perf_counter() - t0
+    render(report, Console(width=200))
+    forces = next(c for c in report.checks if c.name == "foot forces")
+    thresholds = next(c for c in report.checks if c.name == "contact thresholds")
+    counts = "raw counts" in forces.detail
+    per_leg = all(f" {leg} " in thresholds.detail for leg in ("FL", "FR", "RL", "RR"))
+    print(f"doctor wall time {wall:.2f} s for {rec.duration_s:.1f} s of log")
+    print(f"acceptance: raw force counts reported: {counts}; per-leg thresholds: {per_leg}")
+
+
+if __name__ == "__main__":
+    main()
