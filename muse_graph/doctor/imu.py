@@ -1,4 +1,4 @@
-"""The IMU's checks: the rest (where, noise, biases), accelerometer and gyro units, and gravity at
+"""The IMU's checks: the rest (where, noise, biases), accelerometer units, and gravity at
 rest in the base frame (through T_b_imu) against the up direction the legs give (URDF)."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import pinocchio as pin
 
 from muse_graph.doctor.context import DoctorInput
 from muse_graph.doctor.report import Report, Status
-from muse_graph.sanitize import ACC_REST_RANGE, gyro_units_evidence
+from muse_graph.sanitize import ACC_REST_RANGE
 
 F64 = np.ndarray
 GRAVITY_WARN_DEG = 2.5  # a standing robot's base is level with its feet to about a degree
@@ -62,17 +62,6 @@ def rest_checks(di: DoctorInput, report: Report) -> None:
     report.add(
         "accelerometer units", "fail", f"|f| at rest {norm:.4g}, outside [{lo}, {hi}] m/s²: {hint}"
     )
-
-
-def gyro_check(di: DoctorInput, report: Report) -> None:
-    """rad/s or deg/s, from the motion (see :func:`muse_graph.sanitize.gyro_units_evidence`)."""
-    ev = gyro_units_evidence(di.rec.imu)
-    if ev.verdict == "deg/s":
-        report.add("gyro units", "fail", f"deg/s: {ev.reason}; multiply the gyro by pi/180")
-    elif ev.verdict == "rad/s":
-        report.add("gyro units", "pass", f"rad/s: {ev.reason}")
-    else:
-        report.add("gyro units", "warn", f"not decided: {ev.reason} (peak {ev.peak:.3g} rad/s)")
 
 
 def legs_up(di: DoctorInput, rows: slice) -> F64 | None:

@@ -7,7 +7,8 @@ from pathlib import Path
 from muse_graph.config import Config
 from muse_graph.doctor.context import DoctorInput
 from muse_graph.doctor.forces import force_checks, force_signal, stance_masks
-from muse_graph.doctor.imu import gravity_check, gyro_check, rest_checks
+from muse_graph.doctor.gyro import gyro_check
+from muse_graph.doctor.imu import gravity_check, rest_checks
 from muse_graph.doctor.joints import joint_checks
 from muse_graph.doctor.legodom import leg_odometry_check, slip_gate_check
 from muse_graph.doctor.report import Report
@@ -41,13 +42,14 @@ def examine(di: DoctorInput, plots: Path | None = None) -> Report:
     report = Report()
     stream_checks(di, report)
     rest_checks(di, report)
-    gyro_check(di, report)
     if not joint_checks(di, report):
+        gyro_check(di, None, report)
         return report
     try:
         gravity_check(di, report)
         levels = force_checks(di, report)
         stance = stance_masks(di, levels)
+        gyro_check(di, stance, report)
         leg_odometry_check(di, stance, report)
         slip_gate_check(di, stance, report)
     except MuseGraphError as exc:

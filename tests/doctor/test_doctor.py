@@ -193,3 +193,19 @@ def test_the_real_icub_log_passes(capsys: Any) -> None:
     assert status == "pass" and "newtons" in detail, detail
     code, _, err = _cli(["doctor", str(ICUB)], capsys)
     assert code == 0, err
+
+
+def test_the_legs_see_the_gyros_yaw_turn(trot: Recording) -> None:
+    """Two standing feet are fixed in the world: their vector turns by minus the base's yaw,
+    so the legs' turn over the gyro's is 1 in rad/s and pi/180 in deg/s."""
+    from muse_graph.doctor.forces import force_checks, stance_masks
+    from muse_graph.doctor.gyro import leg_turns
+
+    for factor, want in ((1.0, 1.0), (180 / math.pi, math.pi / 180)):
+        rec = trot.replace(imu=dataclasses.replace(trot.imu, gyro=trot.imu.gyro * factor))
+        di = with_robot(rec, Config())
+        stance = stance_masks(di, force_checks(di, Report()))
+        assert stance is not None
+        got = leg_turns(di, stance)
+        assert got is not None and got.usable, got
+        assert got.corr > 0.9 and got.ratio == pytest.approx(want, rel=0.1), got
