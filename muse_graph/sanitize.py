@@ -10,10 +10,11 @@ Two stages (README "When things go wrong" lists what each message means):
 - :func:`check_recording` on the built Recording, before any estimator runs. The run keeps
   only the time span where both imu and joints have data. IMU and joint gaps longer than
   ``dataset.max_gap_s`` are an error naming the time. Shorter gaps, and gaps or missing ends of
-  feet and ground truth, become warnings. The mean accelerometer norm at rest must lie in
-  [9.0, 10.6] m/s² (a log in g or in mg fails here with a units hint), and a gyro that reads
-  deg/s instead of rad/s fails with a hint (:func:`gyro_units_evidence`; ``dataset.
-  gyro_units_check: false`` turns it off).
+  feet and ground truth, become warnings. The mean accelerometer norm at rest
+  (:func:`muse_graph.rest.find_rest`, anywhere in the log) must lie in [9.0, 10.6] m/s² (a log
+  in g or in mg fails here with a units hint), and a gyro that reads deg/s instead of rad/s
+  fails with a hint (:func:`gyro_units_evidence`; ``dataset.gyro_units_check: false`` turns it
+  off).
 
 Times in messages are seconds from the start of the run (the first IMU sample, or the start of
 the imu/joints overlap when the streams start apart).
@@ -30,6 +31,7 @@ from numpy.typing import NDArray
 
 from muse_graph.errors import RecordingError
 from muse_graph.recording import ImuStream, Recording, Stream
+from muse_graph.rest import find_rest
 
 if TYPE_CHECKING:
     from muse_graph.config import DatasetConfig
@@ -41,8 +43,7 @@ Stamp = int | np.integer[Any]
 ACC_REST_RANGE = (9.0, 10.6)  # m/s²: g is 9.78-9.83 on Earth; the band allows a scale error
 GAP_PERIODS = 3.0  # an interval this many median periods long means samples are missing
 REST_WINDOW_S = 0.5  # length of the quiet stretch that counts as rest, s
-REST_GYRO_RMS = 0.1  # rad/s: a standing robot's gyro is noise only
-REST_ACC_REL_STD = 0.03  # relative spread of |f| at rest (walking makes it 10-50 %)
+REST_GYRO_MAX = 0.1  # rad/s: a standing robot's 0.1-s mean gyro is bias and noise only
 # Gyro units. Windows (length, accelerometer smoothing), s: 0.2 s follows a trot's body sway,
 # 0.5 s slow swaying; longer windows span whole gait cycles, whose tilt change nets to ~0.
 GYRO_WINDOWS_S = ((0.2, 0.1), (0.5, 0.2))
@@ -245,37 +246,24 @@ def _gap_warnings(s: Stream, lo: int, hi: int, at: Callable[[Stamp], float]) -> 
     return out
 
 
-def rest_accelerometer_norm(rec: Recording) -> tuple[float, int, int] | None:
-    """(mean |f| in m/s², start ns, end ns) of the first stretch of REST_WINDOW_S where the
-    gyro RMS is under REST_GYRO_RMS and |f| varies by under REST_ACC_REL_STD; None if none."""
-    imu = rec.imu
-    if len(imu) < 4:
-        return None
-    n_win = max(2, round(REST_WINDOW_S / _period_s(imu)))
-    n_blocks = len(imu) // n_win
-    if n_blocks == 0:
-        return None
-    m = n_blocks * n_win
-    a = np.linalg.norm(imu.acc[:m], axis=1).reshape(n_blocks, n_win)
-    w = np.sqrt(np.mean(np.sum(imu.gyro[:m] ** 2, axis=1).reshape(n_blocks, n_win), axis=1))
-    mean = a.mean(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rel = a.std(axis=1) / mean
-    rest = np.flatnonzero((w < REST_GYRO_RMS) & (rel < REST_ACC_REL_STD) & (mean > 0))
-    if rest.size == 0:
-        return None
-    b = int(rest[0])
-    return float(mean[b]), int(imu.t_ns[b * n_win]), int(imu.t_ns[(b + 1) * n_win - 1])
-
-
 def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[str]:
-    got = rest_accelerometer_norm(rec)
-    if got is None:
+    # Units unknown yet: no gravity gate; the first REST_WINDOW_S of the first rest anywhere.
+    imu = rec.imu
+    rest = find_rest(
+        imu.t_ns,
+        imu.acc,
+        imu.gyro,
+        min_s=REST_WINDOW_S,
+        max_s=REST_WINDOW_S,
+        search_s=None,
+        gyro_max=REST_GYRO_MAX,
+    )
+    if rest is None:
         return [
             "imu: no rest period found (quiet gyro and steady accelerometer for "
             f"{REST_WINDOW_S:g} s): accelerometer units not checked"
         ]
-    norm, t0, t1 = got
+    norm, t0, t1 = float(np.linalg.norm(rest.acc_mean)), rest.t0_ns, rest.t1_ns
     lo, hi = ACC_REST_RANGE
     if lo <= norm <= hi:
         return []

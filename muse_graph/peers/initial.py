@@ -9,6 +9,7 @@ from numpy.typing import NDArray
 
 from muse_graph.geometry import quat_slerp, quat_to_rot
 from muse_graph.recording import Recording
+from muse_graph.rest import find_rest
 
 F64 = NDArray[np.float64]
 
@@ -77,8 +78,7 @@ def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> Initia
     )
 
 
-REST_MAX_SPEED = 0.02  # m/s: ground-truth speed below which the base counts as at rest
-REST_MAX_RATE = 0.1  # rad/s: without ground truth, largest gyro norm still counted as rest
+REST_GYRO_MAX = 0.1  # rad/s: largest 0.1-s mean gyro norm at rest (room for a poor gyro's bias)
 
 
 def rest_bias(
@@ -86,31 +86,25 @@ def rest_bias(
 ) -> tuple[F64, F64] | None:
     """Constant IMU biases (acc (3,) m/s², gyro (3,) rad/s, IMU frame) from an initial standstill.
 
-    Over the first ``window_s`` seconds: gyro bias = mean rate; accelerometer bias = mean
-    specific force minus gravity seen in the IMU at the initial attitude,
-    R_w,imu^T (0, 0, g). Returns None when the robot is not at rest then (ground-truth speed
-    above 2 cm/s, or without ground truth a rate above 0.1 rad/s) or the window is empty.
+    The log must start with at least ``window_s`` s at rest (:func:`muse_graph.rest.find_rest`,
+    from the IMU alone). Over its first ``window_s`` s: gyro bias = mean rate; accelerometer
+    bias = mean specific force minus gravity seen in the IMU at the initial attitude,
+    R_w,imu^T (0, 0, g). Returns None when the log does not start at rest or ``window_s`` is 0.
     """
     if window_s <= 0:
         return None
-    t = rec.imu.t_ns
-    sel = t <= t[0] + int(window_s * 1e9)
-    if sel.sum() < 2:
-        return None
-    gt = rec.groundtruth
-    if init.source == "groundtruth" and gt is not None:
-        gsel = (gt.t_ns >= t[0]) & (gt.t_ns <= t[0] + int(window_s * 1e9))
-        if gt.velocity is not None:
-            speed = np.linalg.norm(gt.velocity[gsel], axis=1)
-        else:
-            speed = np.linalg.norm(np.diff(gt.position[gsel], axis=0), axis=1) / np.maximum(
-                np.diff(gt.t_ns[gsel]) * 1e-9, 1e-9
-            )
-        if speed.size and speed.max() > REST_MAX_SPEED:
-            return None
-    elif np.linalg.norm(rec.imu.gyro[sel], axis=1).max() > REST_MAX_RATE:
+    imu = rec.imu
+    g = rec.meta.gravity
+    rest = find_rest(
+        imu.t_ns,
+        imu.acc,
+        imu.gyro,
+        min_s=window_s,
+        max_s=window_s,
+        gravity=g,
+        gyro_max=REST_GYRO_MAX,
+    )
+    if rest is None:
         return None
     R_wi = init.R_wb @ R_b_imu
-    acc_bias = rec.imu.acc[sel].mean(axis=0) - R_wi.T @ np.array([0.0, 0.0, rec.meta.gravity])
-    gyro_bias = rec.imu.gyro[sel].mean(axis=0)
-    return acc_bias, gyro_bias
+    return rest.acc_mean - R_wi.T @ np.array([0.0, 0.0, g]), rest.gyro_mean
