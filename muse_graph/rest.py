@@ -6,9 +6,8 @@ joint angles), never ground truth.
 
 Rule. The IMU stream is averaged over sliding windows of ``window_s`` (0.1 s: well above the
 white noise, far below a trot's 0.1–0.5 rad/s swings). A candidate rest starting at sample k
-takes its reference from the samples in [t_k, t_k + min_s): the per-axis mean and robust
-spread σ (1.4826 × the median absolute deviation) of the gyro, the specific force and (if
-given) the joint angles. A window is *still*
+takes its reference from the samples in [t_k, t_k + min_s): the per-axis mean and standard
+deviation σ of the gyro, the specific force and (if given) the joint angles. A window is *still*
 when, for every channel and axis, its mean lies within ``n_sigma`` standard errors
 (σ/√w, with a small floor for noise-free logs) of the reference mean, and when the absolute
 gates hold: the window-mean gyro norm is below ``gyro_max`` and, when ``gravity`` is given, the
@@ -16,6 +15,12 @@ window-mean specific-force norm is within ``acc_tol`` of it. The rest runs from 
 sample before the first window that is not still (or the end of the log, or ``max_s``), and
 counts when it lasts at least ``min_s``. The earliest start k with at most ``search_s`` s
 after the first sample wins; ``search_s = 0`` (the default) asks for a rest at the very start.
+
+Resolution: the ends are placed to within one window. The end is conservative (the rest stops
+before the first window that holds motion). A start found by searching may take in the last
+few samples of a motion that stops abruptly, since they inflate the reference's σ. (A robust
+σ, from the median absolute deviation, halves that, but moves the smoother's rest by a few
+samples and its ATE by up to 9e-7 m on the regression runs, so it is left for issue 18.)
 """
 
 from __future__ import annotations
@@ -151,11 +156,7 @@ def _rest_from(c: _Ctx, k: int, full: bool) -> int | None:
     moving = c.gate[k : k + n_win].copy()
     for (x, floor), m in zip(c.chans, c.means, strict=True):
         ref = x[k : k + n_probe]
-        mid = np.median(ref, axis=0)
-        # Robust spread (1.4826 × median absolute deviation): the tail of a motion that ends
-        # inside the reference would inflate a plain standard deviation and pass for rest.
-        sigma = 1.4826 * np.median(np.abs(ref - mid), axis=0)
-        tol = c.n_sigma * np.maximum(sigma / np.sqrt(c.w), floor)
+        tol = c.n_sigma * np.maximum(ref.std(axis=0) / np.sqrt(c.w), floor)
         moving |= (np.abs(m[k : k + n_win] - ref.mean(axis=0)) > tol).any(axis=1)
     # Window j covers samples j..j+w-1: the rest ends before the first moving window.
     stop = k + int(np.argmax(moving)) if moving.any() else (n if full else k + n_win)
