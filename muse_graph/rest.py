@@ -170,15 +170,47 @@ def _rest_from(c: _Ctx, k: int, full: bool) -> int | None:
 def _earliest(c: _Ctx, last: int) -> tuple[int, int] | None:
     """(start, stop) of the rest with the earliest start in [0, last], or None.
 
-    Starts are tried every quarter window, then the skipped ones before the first hit, so the
-    start is exact to the sample while a long search stays cheap.
+    Every start is tried, those that cannot pass cheaply ruled out first (:func:`_maybe`).
     """
-    step = max(1, c.w // 4)
-    for k in range(0, last + 1, step):
-        if _rest_from(c, k, full=False) is None:
-            continue
-        for j in range(max(0, k - step + 1), k + 1):
-            stop = _rest_from(c, j, full=True)
-            if stop is not None:
-                return j, stop
+    ks = np.arange(last + 1) if last < 1 else np.flatnonzero(_maybe(c, last))
+    for k in ks.tolist():
+        if _rest_from(c, k, full=False) is not None:
+            stop = _rest_from(c, k, full=True)
+            assert stop is not None  # the same windows decide both
+            return k, stop
     return None
+
+
+def _maybe(c: _Ctx, last: int) -> NDArray[np.bool_]:
+    """(last + 1,) False for starts whose first min_s surely fails the test of :func:`_rest_from`.
+
+    A necessary condition, vectorised over the starts: the reference mean and σ from prefix
+    sums, and the extreme window means over the fewest windows any start must pass (a subset
+    of each start's own), against a tolerance widened by 1 % for the prefix sums' rounding.
+    """
+    from scipy.ndimage import maximum_filter1d, minimum_filter1d
+
+    n = c.t.size
+    k = np.arange(last + 1)
+    end = np.searchsorted(c.t, c.t[k] + c.min_s)  # each start's reference is [k, end)
+    ok = (end - k >= 2) & (n - k >= c.w)
+    span = int(max(1, (end - k)[ok].min())) if ok.any() else 1
+    n_win = c.gate.size
+    k = np.minimum(k, n_win - 1)
+    lim = np.minimum(k + span, n_win)  # windows [k, lim] are each start's first span + 1
+    bad = np.concatenate([[0], np.cumsum(c.gate)])
+    ok &= bad[lim] == bad[k]  # no absolute gate failed (windows k .. lim - 1)
+    count = np.maximum(end - k, 1)[:, None]
+    for (x, floor), m in zip(c.chans, c.means, strict=True):
+        x0 = x - x.mean(axis=0)  # centred: smaller prefix sums, less rounding
+        s1 = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum(x0, axis=0)])
+        s2 = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum(x0**2, axis=0)])
+        mean = (s1[end] - s1[k]) / count
+        var = np.maximum((s2[end] - s2[k]) / count - mean**2, 0.0)
+        tol = 1.01 * c.n_sigma * np.maximum(np.sqrt(var / c.w), floor) + 1e-9 * np.abs(x).max()
+        m0 = m - x.mean(axis=0)
+        size = span + 1  # max / min over windows [k, k + span]
+        hi = maximum_filter1d(m0, size, axis=0, mode="nearest", origin=-(size // 2))[k]
+        lo = minimum_filter1d(m0, size, axis=0, mode="nearest", origin=-(size // 2))[k]
+        ok &= ((hi - mean <= tol) & (mean - lo <= tol)).all(axis=1)
+    return ok

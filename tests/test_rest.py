@@ -139,3 +139,15 @@ def test_the_shipped_standing_recording_is_at_rest_throughout() -> None:
     assert abs(np.linalg.norm(got.acc_mean) - 9.81) < 0.01, f"|f| {got.acc_mean} m/s²"
     sigma_a = 1.7e-3 * np.sqrt(250.0)
     assert np.allclose(got.acc_std, sigma_a, rtol=0.25), f"acc spread {got.acc_std} vs {sigma_a}"
+
+
+def test_the_first_of_two_rests_is_taken() -> None:
+    t_ns, acc, gyro = _imu([(3.3, 3.9), (7.0, 8.5)], 10.0)
+    got = find_rest(t_ns, acc, gyro, gravity=G, search_s=None)
+    assert got is not None, "two rests, none found"
+    t0 = (got.t0_ns - t_ns[0]) * 1e-9
+    assert abs(t0 - 3.3) < EDGE_S, f"first rest starts at 3.3 s, found {t0:.3f} s"
+    later = find_rest(t_ns, acc, gyro, gravity=G, search_s=None, min_s=1.0)
+    assert later is not None, "the 1.5-s rest was not found"
+    t0 = (later.t0_ns - t_ns[0]) * 1e-9
+    assert abs(t0 - 7.0) < EDGE_S, f"min_s 1 s skips the 0.6-s rest: found {t0:.3f} s, not 7"
