@@ -4,6 +4,7 @@ Legs and IMU alone do not observe the gyro's z bias at rest (the heading may tur
 leg or accelerometer noticing), and on a steady trot they barely observe it at all. A log that
 starts with the robot standing gives it directly: with the base still, the mean gyro reading
 is the bias (plus the earth's rate, 7.3e-5 rad/s, which a smoother cannot tell from a bias).
+Whether and how long the log starts at rest is decided by :func:`muse_graph.rest.find_rest`.
 """
 
 from __future__ import annotations
