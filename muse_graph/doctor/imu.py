@@ -13,7 +13,9 @@ from muse_graph.sanitize import ACC_REST_RANGE
 F64 = np.ndarray
 GRAVITY_WARN_DEG = 2.5  # a standing robot's base is level with its feet to about a degree
 GRAVITY_FAIL_DEG = 5.0  # beyond this the extrinsic or the mounting is wrong
-REST_LATE_S = 1.0  # a rest that starts later than this is worth a crop
+# A rest starting later than this is worth a crop: the smoother's gyro-bias prior wants the
+# log to start at rest (backend.prior.gyro_bias_from_rest).
+REST_LATE_S = 0.1
 
 
 def _vec(v: F64, fmt: str = ".3g") -> str:
@@ -42,7 +44,7 @@ def rest_checks(di: DoctorInput, report: Report) -> None:
         f"{_vec(r.acc_std)} m/s² ({acc_nd:.2g} m/s²/√Hz)"
     )
     if status == "warn":
-        detail += "; the log starts moving before it: crop it to start at the rest"
+        detail += "; the log does not start at it: crop it to start at the rest (dataset.start_s)"
         report.suggest["dataset.start_s"] = round(r.t0_s, 2)
     report.add("rest", status, detail)
     # White-noise densities from the rest (upper bounds: a standing robot sways a little).

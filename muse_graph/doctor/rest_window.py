@@ -8,17 +8,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from muse_graph.recording import Recording
-from muse_graph.sanitize import rest_accelerometer_norm
+from muse_graph.rest import find_rest
+from muse_graph.sanitize import REST_GYRO_MAX, REST_WINDOW_S
 
 F64 = NDArray[np.float64]
+EDGE_S = 0.1  # s left out at both ends of a detected rest (the detector's window)
 
 
 @dataclass(frozen=True)
 class RestWindow:
-    """Samples [start, stop) of the IMU stream where the robot stands still.
+    """A rest of the IMU stream; samples [start, stop) are its inner part (EDGE_S from its ends).
 
-    t0_s, t1_s: its first and last stamp, s from the first IMU sample. acc_mean, acc_std (3,):
-    specific force in the IMU frame, m/s² (or the log's unit); gyro_mean, gyro_std (3,): rad/s.
+    t0_s, t1_s: the detected rest's first and last stamp, s from the first IMU sample.
+    acc_mean, acc_std (3,): specific force over [start, stop) in the IMU frame, m/s² (or the
+    log's unit); gyro_mean, gyro_std (3,): the same for the angular rate, rad/s.
     """
 
     start: int
@@ -32,28 +35,38 @@ class RestWindow:
 
 
 def find_rest_window(rec: Recording) -> RestWindow | None:
-    """The first rest of the IMU stream, or None.
+    """The first rest of the IMU stream anywhere in the log, all of it, or None.
 
-    The detector is the input check's (:func:`muse_graph.sanitize.rest_accelerometer_norm`:
-    the first 0.5-s block with a quiet gyro and a steady accelerometer norm), so the doctor
-    and the run agree on where the rest is.
+    The project's one detector (:func:`muse_graph.rest.find_rest`) with the input check's
+    settings: at least REST_WINDOW_S long, no gravity gate (the units are not known yet). The
+    statistics (and the samples the doctor uses) leave out EDGE_S at both ends, where the
+    detector's 0.1-s windows may still hold the start or end of a motion.
     """
-    got = rest_accelerometer_norm(rec)
-    if got is None:
-        return None
-    _, t0, t1 = got
     imu = rec.imu
-    i0 = int(np.searchsorted(imu.t_ns, t0, side="left"))
-    i1 = int(np.searchsorted(imu.t_ns, t1, side="right"))
-    a, g = imu.acc[i0:i1], imu.gyro[i0:i1]
+    r = find_rest(
+        imu.t_ns,
+        imu.acc,
+        imu.gyro,
+        min_s=REST_WINDOW_S,
+        search_s=None,
+        gyro_max=REST_GYRO_MAX,
+    )
+    if r is None:
+        return None
     origin = int(imu.t_ns[0])
+    edge = round(EDGE_S * 1e9)
+    a = int(np.searchsorted(imu.t_ns, r.t0_ns + edge, side="left"))
+    b = int(np.searchsorted(imu.t_ns, r.t1_ns - edge, side="right"))
+    if b - a < 10:
+        a, b = r.start, r.stop
+    acc, gyro = imu.acc[a:b], imu.gyro[a:b]
     return RestWindow(
-        i0,
-        i1,
-        (t0 - origin) * 1e-9,
-        (t1 - origin) * 1e-9,
-        a.mean(axis=0),
-        a.std(axis=0),
-        g.mean(axis=0),
-        g.std(axis=0),
+        a,
+        b,
+        (r.t0_ns - origin) * 1e-9,
+        (r.t1_ns - origin) * 1e-9,
+        acc.mean(axis=0),
+        acc.std(axis=0),
+        gyro.mean(axis=0),
+        gyro.std(axis=0),
     )

@@ -209,3 +209,16 @@ def test_the_legs_see_the_gyros_yaw_turn(trot: Recording) -> None:
         got = leg_turns(di, stance)
         assert got is not None and got.usable, got
         assert got.corr > 0.9 and got.ratio == pytest.approx(want, rel=0.1), got
+
+
+def test_a_log_that_starts_moving_before_its_rest_gets_a_crop(trot: Recording) -> None:
+    # Shift the first 0.6 s of the gyro by a turning rate: the rest now starts at 0.6 s.
+    g = trot.imu.gyro.copy()
+    n = int(np.searchsorted(trot.imu.t_ns, trot.imu.t_ns[0] + 600_000_000))
+    g[:n, 2] += 0.5
+    rep = _doctor(trot.replace(imu=dataclasses.replace(trot.imu, gyro=g)))
+    status, detail = _row(rep, "rest")
+    assert status == "warn" and "dataset.start_s" in detail, detail
+    # The rest detector averages over 0.1-s windows: its start is good to half a window.
+    assert rep.suggest["dataset.start_s"] == pytest.approx(0.6, abs=0.05), rep.suggest
+    assert "frontend.slip.v_slip" not in rep.suggest, "the turn before the rest is not in it"
