@@ -86,10 +86,11 @@ def default_contact(rec: Recording, legs: Sequence[str], f_enter: float, f_leave
             "peers: the recording has no feet stream; pass contact flags (N, L) explicitly"
         )
     feet = on_imu_clock(rec.feet, rec.imu.t_ns)
-    cols = [_leg_index(rec.feet.legs, leg) for leg in legs]
     if feet.force is None and feet.normal_force is None and feet.contact is not None:
-        return np.ascontiguousarray(feet.contact[:, cols])  # flags only: the robot's own
+        idx = [_leg_index(rec.feet.legs, leg) for leg in legs]
+        return np.ascontiguousarray(feet.contact[:, idx])  # flags only: the robot's own
     mag = np.linalg.norm(feet.force, axis=-1) if feet.force is not None else feet.fz
+    cols = [_leg_index(rec.feet.legs, leg) for leg in legs]
     return hysteresis_contact(mag[:, cols], f_enter, f_leave)
 
 
