@@ -136,9 +136,6 @@ class DatasetConfig(StrictModel):
         description="reader to use; auto guesses it from the path (dls-csv: a folder with "
         "sensor_data.csv, the DLS benchmark layout)",
     )
-    dls: DlsCsvConfig = Field(
-        default_factory=DlsCsvConfig, description="column meaning of the dls-csv layout"
-    )
     topics: TopicMap = Field(default_factory=TopicMap, description="topic map for ROS bags")
     simulate: SimulateConfig | None = Field(
         None, description="simulate the recording instead of reading path (used when path is unset)"
@@ -165,6 +162,9 @@ class DatasetConfig(StrictModel):
         True,
         description="stop when the motion says the gyro reads deg/s, not rad/s (false: for the "
         "rare log that fools the check)",
+    )
+    dls: DlsCsvConfig = Field(
+        default_factory=DlsCsvConfig, description="column meaning of the dls-csv layout"
     )
 
 
