@@ -43,6 +43,10 @@ from muse_graph.metrics.cli import eval_cmd  # noqa: E402
 
 app.command("eval")(eval_cmd)
 
+from muse_graph.tum_figures import plot_cmd  # noqa: E402
+
+app.command("plot")(plot_cmd)
+
 from muse_graph.io.commands import convert_cmd, inspect_cmd  # noqa: E402
 
 app.command("inspect")(inspect_cmd)
@@ -56,6 +60,10 @@ app.command("compare")(compare_cmd)
 from muse_graph.simulate.cli import simulate_cmd  # noqa: E402
 
 app.command("simulate")(simulate_cmd)
+
+from muse_graph.doctor.cli import doctor_cmd  # noqa: E402
+
+app.command("doctor")(doctor_cmd)
 
 from muse_graph.sweep.cli import sweep_cmd  # noqa: E402
 

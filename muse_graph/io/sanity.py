@@ -64,6 +64,11 @@ def feet_lines(rec: Recording) -> list[str]:
     feet = rec.feet
     if feet is None or len(feet) == 0:
         return []
+    if feet.force is None and feet.normal_force is None and feet.contact is not None:
+        share = ", ".join(
+            f"{leg} {m:.0%}" for leg, m in zip(feet.legs, feet.contact.mean(0), strict=True)
+        )
+        return [f"feet: contact flags only (no forces); stance share per leg: {share}"]
     fz = feet.fz
     cells = []
     for k, leg in enumerate(feet.legs):

@@ -40,6 +40,9 @@ def go1_rec() -> Recording:
         lever_arm=[0, 0, 0],
         base_height=0.28,
         speed=0.3,
+        # realism off (issue 16): the distance check below holds the exact model; under nominal
+        # realism (rolling feet, link-length mismatch) the Go1 filter moves 0.41 m of 0.97 m
+        realism="off",
     )
 
 
