@@ -176,3 +176,27 @@ def invert_transform(T: ArrayLike) -> F64:
     out[..., :3, 3] = -np.einsum("...ij,...j->...i", Rt, T[..., :3, 3])
     out[..., 3, 3] = 1.0
     return out
+
+
+def camera_to_base(
+    T_b_c: ArrayLike, quat_oc: ArrayLike, p_oc: ArrayLike, v_c: ArrayLike, w_c: ArrayLike
+) -> tuple[F64, F64, F64]:
+    """A camera's odometry mapped to the base: the base pose and velocity in the odometry frame o.
+
+    The camera reports T_o_c (frame c in o) and its twist (v_c, ω_c) in c. With T_c_b = T_b_c⁻¹
+    (R_cb, p_cb: base orientation and origin in c):
+
+        R_ob = R_oc R_cb,   p_ob = p_oc + R_oc p_cb,   v_ob = R_oc (v_c + ω_c × p_cb).
+
+    T_b_c: (4, 4) camera pose in the base; quat_oc: (M, 4) wxyz R_oc; p_oc: (M, 3) m; v_c, w_c:
+    (M, 3) m/s and rad/s in c. Returns R_ob (M, 3, 3), p_ob (M, 3) m and v_ob (M, 3) m/s in o.
+    """
+    T = np.asarray(T_b_c, dtype=float)
+    R_cb = T[:3, :3].T
+    p_cb = -R_cb @ T[:3, 3]
+    R_oc = quat_to_rot(quat_oc)
+    R_ob = R_oc @ R_cb
+    p_ob = np.asarray(p_oc, dtype=float) + R_oc @ p_cb
+    v = np.asarray(v_c, dtype=float) + np.cross(np.asarray(w_c, dtype=float), p_cb)
+    v_ob = np.einsum("mij,mj->mi", R_oc, v)
+    return R_ob, p_ob, v_ob

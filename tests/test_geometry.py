@@ -75,3 +75,24 @@ def test_skew_is_cross_product_and_transform_inverse() -> None:
     assert np.allclose(g.pose7_to_matrix(g.matrix_to_pose7(T)), T, atol=1e-12), (
         "pose7 round trip must be exact"
     )
+
+
+def test_camera_to_base_is_the_rigid_body_transform() -> None:
+    rng = np.random.default_rng(3)
+    m = 5
+    T_b_c = g.pose_to_matrix(rng.normal(size=3), g.quat_normalize(rng.normal(size=4)))
+    q_oc = g.quat_normalize(rng.normal(size=(m, 4)))
+    p_oc = rng.normal(size=(m, 3))
+    v_c, w_c = rng.normal(size=(m, 3)), rng.normal(size=(m, 3))
+    R_ob, p_ob, v_ob = g.camera_to_base(T_b_c, q_oc, p_oc, v_c, w_c)
+    # T_o_b = T_o_c T_b_c⁻¹ by matrix product.
+    T_o_b = g.pose_to_matrix(p_oc, q_oc) @ g.invert_transform(T_b_c)
+    np.testing.assert_allclose(R_ob, T_o_b[:, :3, :3], atol=1e-12, err_msg="R_ob = R_oc R_cb")
+    np.testing.assert_allclose(p_ob, T_o_b[:, :3, 3], atol=1e-12, err_msg="p_ob = p_oc + R_oc p_cb")
+    # A point fixed to the camera body moves with v = v_oc + ω_o × (p − p_oc) in o.
+    R_oc = g.quat_to_rot(q_oc)
+    v_oc = np.einsum("mij,mj->mi", R_oc, v_c)
+    w_o = np.einsum("mij,mj->mi", R_oc, w_c)
+    np.testing.assert_allclose(
+        v_ob, v_oc + np.cross(w_o, p_ob - p_oc), atol=1e-12, err_msg="rigid-body velocity"
+    )

@@ -1,14 +1,21 @@
 """The compiled per-step filter loop: NLO + XKF attitude, slip test, leg fusion and the [p, v] KF.
 
 Everything that does not depend on the filter state is computed beforehand by the pipeline and
-passed in as arrays at the IMU rate (N samples, L legs). Scalar settings travel in ``params``
-(indices below). Outputs are written into preallocated arrays.
+passed in as arrays at the filter's step rate (N steps, L legs), grouped in named tuples
+(:class:`FilterParams`, :class:`SensorInputs`, :class:`CameraInputs`, :class:`KernelOutputs`),
+which numba compiles to plain structs. One step is four compiled step functions in this order:
+:func:`attitude_step`, :func:`predict_step`, :func:`legs_step` (leg odometry and the slip test)
+and :func:`camera_step`, then the acceleration aiding of the next step's attitude. Outputs are
+written into preallocated arrays.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple, TypeVar
+
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from muse_graph.frontend._so3 import (
     cross,
@@ -27,237 +34,433 @@ from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_p
 from muse_graph.frontend.leg_odometry import fuse_legs
 from muse_graph.frontend.slip import debounce_step, foot_speed_horizontal
 
-# Indices into ``params``.
-K_P, K_I, B_MAX = 0, 1, 2
-Q_ATT, Q_BIAS, P0_ATT, P0_BIAS = 3, 4, 5, 6
-R_ACC, R_MAG_CAM, R_MAG_SELF, RESET_THR = 7, 8, 9, 10
-ACC_DENSITY, CAM_VEL_VAR, CAM_POS_VAR, P0_POS, P0_VEL = 11, 12, 13, 14, 15
-SLIP_ON, V_SLIP, N_DEBOUNCE, SLIP_GAIN = 16, 17, 18, 19
-USE_CAM_VEL, USE_CAM_POS, GRAVITY, V_SLIP_LEAVE = 20, 21, 22, 23
-GAP_S, GAP_ACC_STD, GAP_GYRO_STD = 24, 25, 26
-AID_ON, AID_TIMEOUT = 27, 28
-N_PARAMS = 29
+F64 = NDArray[np.float64]
+BoolA = NDArray[np.bool_]
+
+
+class FilterParams(NamedTuple):
+    """Scalar settings of the kernel (from ``FrontendConfig``; SI units, variances squared)."""
+
+    gravity: float  # |g|, m/s²; g_w = (0, 0, -gravity)
+    # attitude (NLO + XKF)
+    k_p: float  # NLO gain, 1/s
+    k_i: float  # NLO bias gain, 1/s
+    b_max: float  # NLO bias bound per axis, rad/s
+    q_att: float  # XKF attitude process density, rad²/s
+    q_bias: float  # XKF bias process density, rad²/s³
+    p0_att: float  # initial attitude variance, rad²
+    p0_bias: float  # initial bias variance, rad²/s²
+    r_acc: float  # accelerometer direction variance per axis
+    r_mag_camera: float  # heading variance of a fresh camera sample, rad²
+    r_mag_self: float  # heading variance of a held or self-referenced pseudo-magnetometer, rad²
+    reset_threshold: float  # XKF reset to the NLO when q̄·q̂ falls below this
+    gap_gyro_std: float  # rotation-rate error across an unbridged gap, rad/√s
+    aid_on: bool  # acceleration-aided gravity reference (Grip et al. 2015)
+    aid_timeout_s: float  # quasi-static fallback after this long without a velocity, s
+    # [p, v] KF
+    acc_density: float  # white-acceleration density, m/s²/√Hz
+    cam_vel_var: float  # camera velocity variance per axis, m²/s²
+    cam_pos_var: float  # camera position white-noise variance per axis, m²
+    p0_pos: float  # initial position variance, m²
+    p0_vel: float  # initial velocity variance, m²/s²
+    gap_s: float  # a step longer than this is an IMU gap, s
+    gap_acc_std: float  # acceleration density inside an IMU gap, m/s²/√Hz
+    use_cam_vel: bool  # camera velocity updates
+    use_cam_pos: bool  # camera position (consider) updates
+    # slip
+    slip_on: bool  # kinematic slip test
+    v_slip: float  # foot speed entering slip, m/s
+    v_slip_leave: float  # foot speed leaving slip, m/s (capped at v_slip)
+    n_debounce: int  # samples above v_slip before a leg is flagged
+    slip_gain: float  # leg covariance factor when only slipping legs remain
+
+
+class SensorInputs(NamedTuple):
+    """Per-step inputs, all C-contiguous float64 or bool (N steps, L legs, base frame b).
+
+    dt: (N,) s since the previous step (dt[0] unused); imu_ok: (N,) the step has an IMU sample
+    (false: a step inside an IMU gap, at a joint stamp, with omega from the camera or
+    interpolated and no accelerometer); q_att_extra: (N,) added attitude process density of the
+    step, rad²/s; omega, f_b: (N, 3) gyro (rad/s) and specific force (m/s²) in base; p_feet:
+    (N, L, 3) feet in base, m; v_legs_pre: (N, L, 3) −(J q̇ + ω_meas × p), m/s; cov_legs:
+    (N, L, 3, 3) its covariance, m²/s²; contact, cone: (N, L) stance and friction-cone
+    violation; R0: (3, 3) initial R_wb.
+    """
+
+    dt: F64
+    imu_ok: BoolA
+    q_att_extra: F64
+    omega: F64
+    f_b: F64
+    p_feet: F64
+    v_legs_pre: F64
+    cov_legs: F64
+    contact: BoolA
+    cone: BoolA
+    R0: F64
+
+
+class CameraInputs(NamedTuple):
+    """The camera mapped to the base and associated with steps (N,), frame o its odometry frame.
+
+    ok: (N,) a fresh camera sample maps to this step; p, v: (N, 3) base position (m) and velocity
+    (m/s) in o, extrapolated to the step; R: (N, 3, 3) R_ob; mag_b: (N, 3) pseudo-magnetometer
+    R_ob^T x_o in base, valid where mag_ok (N,) (the latest sample is recent enough);
+    pos_drift_var: (N, 3) camera position drift variance per world axis, m² (grows with the
+    path since the anchor; a consider state, not white noise).
+    """
+
+    ok: BoolA
+    p: F64
+    R: F64
+    v: F64
+    mag_b: F64
+    mag_ok: BoolA
+    pos_drift_var: F64
+
+
+class KernelOutputs(NamedTuple):
+    """Preallocated outputs, one row per step (world frame w unless noted).
+
+    p, v: (N, 3) m, m/s; q: (N, 4) wxyz R_wb (XKF); b: (N, 3) XKF gyro bias in base, rad/s;
+    cov_p, cov_v: (N, 3, 3) m², m²/s²; cov_att: (N, 3, 3) attitude error in base, rad²; slip:
+    (N, L) bool; leg_v, leg_cov: (N, 3), (N, 3, 3) fused leg velocity in base and its
+    covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO.
+    """
+
+    p: F64
+    q: F64
+    v: F64
+    b: F64
+    cov_p: F64
+    cov_v: F64
+    cov_att: F64
+    slip: BoolA
+    leg_v: F64
+    leg_cov: F64
+    step: F64
+    nlo_q: F64
+    nlo_b: F64
+
+
+class Attitude(NamedTuple):
+    """NLO estimate (R_bar (3, 3), q_bar (4,), b_bar (3,)) and XKF estimate (q_hat (4,), b_hat
+    (3,), P_att (6, 6) over [δθ_b, δb])."""
+
+    R_bar: F64
+    q_bar: F64
+    b_bar: F64
+    q_hat: F64
+    b_hat: F64
+    P_att: F64
+
+
+class Fusion(NamedTuple):
+    """The [p, v] KF's arrays, updated in place.
+
+    x: (6,) [p_w, v_w]; P: (6, 6); C: (6, 3) cov([p, v], camera drift e); Pee, cam_pos_cov:
+    (3, 3) drift and white-noise covariance of a camera position; cam_vel_cov: (3, 3); u_prev:
+    (3,) world acceleration input at the previous step; a_w: (3,) world acceleration of the
+    KF velocity over the last step (aiding), m/s²; v_prev: (3,) velocity after the last step.
+    """
+
+    x: F64
+    P: F64
+    C: F64
+    Pee: F64
+    cam_pos_cov: F64
+    cam_vel_cov: F64
+    u_prev: F64
+    a_w: F64
+    v_prev: F64
+
+
+class Legs(NamedTuple):
+    """Per-leg slip debouncer state and scratch, (L,) or (L, 3), updated in place."""
+
+    counters: NDArray[np.int64]
+    kin_slip: BoolA
+    use: BoolA
+    v_legs: F64
+
+
+class Anchor(NamedTuple):
+    """The camera odometry frame o in the filter's world: step, the first camera step (−1
+    before), R_wo (3, 3), p_wo (3,), and the pseudo-magnetometer's world reference m_n (3,)."""
+
+    step: int
+    R_wo: F64
+    p_wo: F64
+    m_n: F64
 
 
 @njit(cache=True)
-def run_filter(
-    dt,
-    imu_ok,
-    q_att_extra,
-    omega,
-    f_b,
-    mag_b,
-    mag_ok,
-    mag_fresh,
-    cam_ok,
-    cam_p,
-    cam_R,
-    cam_v,
-    cam_pos_drift_var,
-    p_feet,
-    v_legs_pre,
-    cov_legs,
-    contact,
-    cone,
-    R0,
-    params,
-    out_p,
-    out_q,
-    out_v,
-    out_b,
-    out_cov_p,
-    out_cov_v,
-    out_cov_att,
-    out_slip,
-    out_leg_v,
-    out_leg_cov,
-    out_step,
-    out_nlo_q,
-    out_nlo_b,
-):
-    """Run the filter over all N samples; fills the ``out_*`` arrays. Returns the anchor index.
-
-    dt: (N,) s since the previous sample (dt[0] unused); imu_ok: (N,) the step has an IMU sample
-    (false: a step inside an IMU gap, at a joint stamp, with omega from the camera or
-    interpolated and no accelerometer); q_att_extra: (N,) added attitude process density of the
-    step, rad²/s; omega, f_b: (N, 3) gyro and specific force in base; mag_b: (N, 3) camera
-    pseudo-magnetometer R_ob^T x_o in base, valid where mag_ok (N,), fresh camera sample where
-    mag_fresh; cam_ok: (N,) a camera sample maps to this
-    step; cam_p, cam_v: (N, 3) base position and velocity in the camera odometry frame o;
-    cam_R: (N, 3, 3) R_ob; cam_pos_drift_var: (N, 3) camera position drift variance of the
-    step per world axis, m² (grows with the path since the anchor; a consider state, not R3);
-    p_feet: (N, L, 3) feet in base; v_legs_pre: (N, L, 3)
-    −(J q̇ + ω_meas × p); cov_legs: (N, L, 3, 3); contact, cone: (N, L) bool; R0: (3, 3) initial
-    R_wb. The anchor index is the first camera step (−1 without camera).
-    """
-    n = dt.shape[0]
-    n_legs = contact.shape[1]
-    g_w = np.zeros(3)
-    g_w[2] = -params[GRAVITY]
-    x_o = np.zeros(3)
-    x_o[0] = 1.0
-    k_p, k_i, b_max = params[K_P], params[K_I], params[B_MAX]
-    slip_on = params[SLIP_ON] > 0.5
-    n_deb = int(params[N_DEBOUNCE])
-    v_enter, v_leave = params[V_SLIP], min(params[V_SLIP_LEAVE], params[V_SLIP])
-    cam_vel_cov = params[CAM_VEL_VAR] * np.eye(3)
-    cam_pos_cov = np.zeros((3, 3))
-    C = np.zeros((6, 3))  # cov([p, v], camera drift e)
-    Pee = np.zeros((3, 3))  # cov(e): the drift variance since the anchor
-
-    R_bar = R0.copy()
-    q_bar = rot_to_quat(R_bar)
-    b_bar = np.zeros(3)
-    q_hat = q_bar.copy()
-    b_hat = np.zeros(3)
-    P_att = np.zeros((6, 6))
+def _reset_att_cov(P_att, par):
+    P_att[:, :] = 0.0
     for i in range(3):
-        P_att[i, i] = params[P0_ATT]
-        P_att[3 + i, 3 + i] = params[P0_BIAS]
-    x = np.zeros(6)
+        P_att[i, i] = par.p0_att
+        P_att[3 + i, 3 + i] = par.p0_bias
+
+
+@njit(cache=True)
+def attitude_step(att, par, sens, cam, k, anchored, m_n, f_ref):
+    """NLO then XKF over step k ≥ 1; returns the new :class:`Attitude`.
+
+    anchored: the camera frame is anchored (its pseudo-magnetometer can be used); m_n: (3,)
+    world reference of the pseudo-magnetometer; f_ref: (3,) world specific force, the gravity
+    reference (a_w − g_w). Without a real camera sample the pseudo-magnetometer is
+    self-referenced (R̄^T m_n). The XKF is reset to the NLO when they diverge.
+    """
+    R_bar, q_bar, b_bar = att.R_bar, att.q_bar, att.b_bar
+    h = sens.dt[k]
+    w_mid = 0.5 * (sens.omega[k - 1] + sens.omega[k])
+    f_b = sens.f_b[k]
+    cam_mag = anchored and cam.mag_ok[k]
+    m_b = cam.mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
+    if sens.imu_ok[k]:
+        R_new, b_new = nlo_step(
+            R_bar, b_bar, w_mid, f_b, m_b, m_n, h, par.k_p, par.k_i, par.b_max, cam_mag, f_ref
+        )
+    else:  # no accelerometer: propagate only
+        R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
+    q_new = quat_continuous(R_new, q_bar)
+    fresh = cam_mag and cam.ok[k]
+    z_f = f_b / np.sqrt(dot3(f_b, f_b))
+    z_m = m_b / np.sqrt(dot3(m_b, m_b))
+    r_m = par.r_mag_camera if fresh else par.r_mag_self
+    q_att = par.q_att + sens.q_att_extra[k]
+    if h > par.gap_s:  # the rotation across an unbridged gap is unknown
+        q_att += par.gap_gyro_std**2
+    q_hat, b_hat, P_att = xkf_step(
+        att.q_hat, att.b_hat, att.P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
+        z_f, z_m, m_n, True, par.r_acc, r_m, q_att, par.q_bias, sens.imu_ok[k], f_ref,
+    )  # fmt: skip
+    if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < par.reset_threshold:
+        q_hat = q_new.copy()
+        b_hat = b_new.copy()
+        _reset_att_cov(P_att, par)
+    return Attitude(R_new, q_new, b_new, q_hat, b_hat, P_att)
+
+
+@njit(cache=True)
+def predict_step(kf, par, sens, k, R_hat, g_w, with_imu):
+    """KF prediction into step k with u = R̂ f_b + g_w; with_imu: IMU samples at both ends and
+    no gap, else (k ≥ 1) an unknown acceleration of density ``gap_acc_std``."""
+    u = mv3(R_hat, sens.f_b[k]) + g_w
+    if with_imu:
+        kf_predict(kf.x, kf.P, kf.u_prev, u, sens.dt[k], par.acc_density, kf.C)
+    elif k > 0:
+        zero3 = np.zeros(3)
+        kf_predict(kf.x, kf.P, zero3, zero3, sens.dt[k], par.gap_acc_std, kf.C)
+    kf.u_prev[:] = u
+
+
+@njit(cache=True)
+def _slip_flags(legs, par, sens, out, k, R_hat, b_hat, v_pred):
+    """Bias-corrected leg velocities and slip flags of step k; returns (any stance leg, any
+    non-slipping stance leg, any non-slipping stance leg with a clear debouncer)."""
+    any_good = False
+    any_clean = False
+    any_stance = False
+    counters, kin_slip = legs.counters, legs.kin_slip
+    for leg in range(counters.shape[0]):
+        legs.v_legs[leg] = sens.v_legs_pre[k, leg] + cross(b_hat, sens.p_feet[k, leg])
+        stance = sens.contact[k, leg]
+        s = False
+        if par.slip_on and stance and k > 0:
+            speed = foot_speed_horizontal(v_pred, R_hat, legs.v_legs[leg])
+            v_leave = min(par.v_slip_leave, par.v_slip)
+            counters[leg], kin_slip[leg] = debounce_step(
+                counters[leg], kin_slip[leg], speed, True, par.v_slip, v_leave, par.n_debounce
+            )
+            s = kin_slip[leg] or sens.cone[k, leg]
+        else:
+            counters[leg] = 0
+            kin_slip[leg] = False
+        out.slip[k, leg] = s
+        any_stance = any_stance or stance
+        any_good = any_good or (stance and not s)
+        any_clean = any_clean or (stance and not s and counters[leg] == 0)
+    return any_stance, any_good, any_clean
+
+
+@njit(cache=True)
+def legs_step(kf, legs, par, sens, out, k, R_hat, b_hat):
+    """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
+    update; writes ``out.slip``, ``out.leg_v``, ``out.leg_cov`` and returns the number of legs
+    used.
+
+    A leg whose foot speed is above v_slip but not yet debounced is a suspect: flagged only
+    after n_debounce samples, but left out of the average already when clean legs remain, so a
+    starting slide does not pull the velocity the test itself relies on.
+    """
+    v_pred = kf.x[3:6].copy()
+    any_stance, any_good, any_clean = _slip_flags(legs, par, sens, out, k, R_hat, b_hat, v_pred)
+    for leg in range(legs.use.shape[0]):
+        stance = sens.contact[k, leg]
+        if any_clean:
+            legs.use[leg] = stance and not out.slip[k, leg] and legs.counters[leg] == 0
+        elif any_good:
+            legs.use[leg] = stance and not out.slip[k, leg]
+        else:
+            legs.use[leg] = stance
+    gain = 1.0
+    if any_stance and not any_good:
+        gain = par.slip_gain  # only slipping legs remain: keep them, trust them less
+    v_b, cov_b, n_s = fuse_legs(legs.v_legs, sens.cov_legs[k], legs.use)
+    cov_b *= gain
+    out.leg_v[k] = v_b
+    out.leg_cov[k] = cov_b
+    if n_s > 0:
+        if k == 0:
+            kf.x[3:6] = mv3(R_hat, v_b)
+        else:
+            kf_update(kf.x, kf.P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, kf.C)
+    return n_s
+
+
+@njit(cache=True)
+def camera_step(kf, anc, par, cam, k, R_hat):
+    """Camera velocity and position updates of step k; the odometry frame o is anchored to the
+    filter's pose at the first camera step. Returns the (possibly new) :class:`Anchor`."""
+    if not cam.ok[k]:
+        return anc
+    if anc.step < 0:
+        R_wo = mmt3(R_hat, cam.R[k])
+        x_o = np.zeros(3)
+        x_o[0] = 1.0
+        anc = Anchor(k, R_wo, kf.x[0:3] - mv3(R_wo, cam.p[k]), mv3(R_wo, x_o))
+    if par.use_cam_vel:
+        kf_update(kf.x, kf.P, mv3(anc.R_wo, cam.v[k]), kf.cam_vel_cov, 3, kf.C)
+    if par.use_cam_pos and anc.step < k:
+        for i in range(3):
+            kf.cam_pos_cov[i, i] = par.cam_pos_var
+            kf.Pee[i, i] = cam.pos_drift_var[k, i]
+        z = mv3(anc.R_wo, cam.p[k]) + anc.p_wo
+        kf_update_camera_position(kf.x, kf.P, kf.C, kf.Pee, z, kf.cam_pos_cov)
+    return anc
+
+
+@njit(cache=True)
+def _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s):
+    """Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes the
+    gravity reference of the next attitude step a world specific force. Without a velocity
+    measurement for ``aid_timeout_s`` it falls back to quasi-static (a = 0). Returns the time
+    since the last velocity measurement, s."""
+    unaided_s = 0.0 if aided else unaided_s + dt[k]
+    if par.aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= par.aid_timeout_s:
+        for i in range(3):
+            kf.a_w[i] = (kf.x[3 + i] - kf.v_prev[i]) / dt[k]
+    else:
+        kf.a_w[:] = 0.0
+    kf.v_prev[:] = kf.x[3:6]
+    return unaided_s
+
+
+@njit(cache=True)
+def _initial_state(par, sens, g_w):
+    """Attitude, KF and leg state before the first step."""
+    R_bar = sens.R0.copy()
+    q_bar = rot_to_quat(R_bar)
+    P_att = np.zeros((6, 6))
+    _reset_att_cov(P_att, par)
+    att = Attitude(R_bar, q_bar, np.zeros(3), q_bar.copy(), np.zeros(3), P_att)
     P = np.zeros((6, 6))
     for i in range(3):
-        P[i, i] = params[P0_POS]
-        P[3 + i, 3 + i] = params[P0_VEL]
-    m_n = x_o.copy()
-    anchor = -1
-    R_wo = np.eye(3)
-    p_wo = np.zeros(3)
-    counters = np.zeros(n_legs, dtype=np.int64)
-    kin_slip = np.zeros(n_legs, dtype=np.bool_)
-    use = np.zeros(n_legs, dtype=np.bool_)
-    v_legs = np.empty((n_legs, 3))
-    u_prev = mv3(R_bar, f_b[0]) + g_w
-    zero3 = np.zeros(3)
-    aid_on = params[AID_ON] > 0.5
-    a_w = np.zeros(3)  # world acceleration of the KF velocity over the last step, m/s²
-    v_prev = np.zeros(3)
-    unaided_s = 1e9
+        P[i, i] = par.p0_pos
+        P[3 + i, 3 + i] = par.p0_vel
+    kf = Fusion(
+        np.zeros(6), P, np.zeros((6, 3)), np.zeros((3, 3)), np.zeros((3, 3)),
+        par.cam_vel_var * np.eye(3), mv3(R_bar, sens.f_b[0]) + g_w, np.zeros(3), np.zeros(3),
+    )  # fmt: skip
+    n_legs = sens.contact.shape[1]
+    legs = Legs(
+        np.zeros(n_legs, dtype=np.int64),
+        np.zeros(n_legs, dtype=np.bool_),
+        np.zeros(n_legs, dtype=np.bool_),
+        np.empty((n_legs, 3)),
+    )
+    return att, kf, legs
 
+
+@njit(cache=True)
+def _store(out, k, att, kf, t_start):
+    x, P = kf.x, kf.P
+    out.p[k] = x[0:3]
+    out.v[k] = x[3:6]
+    out.q[k] = att.q_hat
+    out.b[k] = att.b_hat
+    out.cov_p[k] = P[0:3, 0:3]
+    out.cov_v[k] = P[3:6, 3:6]
+    out.cov_att[k] = att.P_att[0:3, 0:3]
+    out.nlo_q[k] = att.q_bar
+    out.nlo_b[k] = att.b_bar
+    out.step[k] = (monotonic_ns() - t_start) * 1e-9
+
+
+@njit(cache=True)
+def run_filter(par, sens, cam, out):
+    """Run the filter over all N steps; fills ``out``. Returns the anchor step (the first camera
+    step, −1 without camera).
+
+    par: :class:`FilterParams`; sens: :class:`SensorInputs`; cam: :class:`CameraInputs`; out:
+    :class:`KernelOutputs`.
+    """
+    n = sens.dt.shape[0]
+    g_w = np.zeros(3)
+    g_w[2] = -par.gravity
+    x_o = np.zeros(3)
+    x_o[0] = 1.0
+    att, kf, legs = _initial_state(par, sens, g_w)
+    anc = Anchor(-1, np.eye(3), np.zeros(3), x_o)
+    unaided_s = 1e9
+    dt = sens.dt
     for k in range(n):
         t_start = monotonic_ns()
         # The step has IMU samples at both ends and no gap between them.
-        with_imu = k > 0 and imu_ok[k] and imu_ok[k - 1] and dt[k] <= params[GAP_S]
+        with_imu = k > 0 and sens.imu_ok[k] and sens.imu_ok[k - 1] and dt[k] <= par.gap_s
         if k > 0:
-            h = dt[k]
-            w_mid = 0.5 * (omega[k - 1] + omega[k])
-            cam_mag = anchor >= 0 and mag_ok[k]
-            m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
-            f_ref = a_w - g_w  # world specific force: the attitude's gravity reference
-            if imu_ok[k]:
-                R_new, b_new = nlo_step(
-                    R_bar, b_bar, w_mid, f_b[k], m_b, m_n, h, k_p, k_i, b_max, cam_mag, f_ref
-                )
-            else:  # no accelerometer: propagate only
-                R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
-            q_new = quat_continuous(R_new, q_bar)
-            fresh = cam_mag and mag_fresh[k]
-            z_f = f_b[k] / np.sqrt(dot3(f_b[k], f_b[k]))
-            z_m = m_b / np.sqrt(dot3(m_b, m_b))
-            r_m = params[R_MAG_CAM] if fresh else params[R_MAG_SELF]
-            q_att = params[Q_ATT] + q_att_extra[k]
-            if h > params[GAP_S]:  # the rotation across an unbridged gap is unknown
-                q_att += params[GAP_GYRO_STD] ** 2
-            q_hat, b_hat, P_att = xkf_step(
-                q_hat, b_hat, P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
-                z_f, z_m, m_n, True, params[R_ACC], r_m, q_att, params[Q_BIAS], imu_ok[k], f_ref,
-            )  # fmt: skip
-            R_bar, q_bar, b_bar = R_new, q_new, b_new
-            if q_bar[0] * q_hat[0] + dot3(q_bar[1:], q_hat[1:]) < params[RESET_THR]:
-                q_hat = q_bar.copy()
-                b_hat = b_bar.copy()
-                P_att[:, :] = 0.0
-                for i in range(3):
-                    P_att[i, i] = params[P0_ATT]
-                    P_att[3 + i, 3 + i] = params[P0_BIAS]
-        R_hat = quat_to_rot(q_hat)
-        u = mv3(R_hat, f_b[k]) + g_w
-        if with_imu:
-            kf_predict(x, P, u_prev, u, dt[k], params[ACC_DENSITY], C)
-        elif k > 0:
-            # IMU samples missing: the acceleration is unknown (zero mean, larger density).
-            kf_predict(x, P, zero3, zero3, dt[k], params[GAP_ACC_STD], C)
-        u_prev = u
-        v_pred = x[3:6].copy()
+            f_ref = kf.a_w - g_w  # world specific force: the attitude's gravity reference
+            att = attitude_step(att, par, sens, cam, k, anc.step >= 0, anc.m_n, f_ref)
+        R_hat = quat_to_rot(att.q_hat)
+        predict_step(kf, par, sens, k, R_hat, g_w, with_imu)
+        n_s = legs_step(kf, legs, par, sens, out, k, R_hat, att.b_hat)
+        anc = camera_step(kf, anc, par, cam, k, R_hat)
+        aided = n_s > 0 or (cam.ok[k] and par.use_cam_vel)
+        unaided_s = _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s)
+        _store(out, k, att, kf, t_start)
+    return anc.step
 
-        # Leg odometry with the slip test on the predicted velocity. A leg whose foot speed is
-        # above v_slip but not yet debounced is a suspect: flagged only after n_debounce
-        # samples, but left out of the average already when clean legs remain, so a starting
-        # slide does not pull the velocity the test itself relies on.
-        any_good = False
-        any_clean = False
-        any_stance = False
-        for leg in range(n_legs):
-            v_legs[leg] = v_legs_pre[k, leg] + cross(b_hat, p_feet[k, leg])
-            s = False
-            if slip_on and contact[k, leg] and k > 0:
-                speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
-                counters[leg], kin_slip[leg] = debounce_step(
-                    counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
-                )
-                s = kin_slip[leg] or cone[k, leg]
-            else:
-                counters[leg] = 0
-                kin_slip[leg] = False
-            out_slip[k, leg] = s
-            any_stance = any_stance or contact[k, leg]
-            any_good = any_good or (contact[k, leg] and not s)
-            any_clean = any_clean or (contact[k, leg] and not s and counters[leg] == 0)
-        gain = 1.0
-        for leg in range(n_legs):
-            if any_clean:
-                use[leg] = contact[k, leg] and not out_slip[k, leg] and counters[leg] == 0
-            elif any_good:
-                use[leg] = contact[k, leg] and not out_slip[k, leg]
-            else:
-                use[leg] = contact[k, leg]
-        if any_stance and not any_good:
-            gain = params[SLIP_GAIN]  # only slipping legs remain: keep them, trust them less
-        v_b, cov_b, n_s = fuse_legs(v_legs, cov_legs[k], use)
-        cov_b *= gain
-        out_leg_v[k] = v_b
-        out_leg_cov[k] = cov_b
-        if n_s > 0:
-            if k == 0:
-                x[3:6] = mv3(R_hat, v_b)
-            else:
-                kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, C)
 
-        # Camera: anchored to the filter's pose at its first sample.
-        if cam_ok[k]:
-            if anchor < 0:
-                anchor = k
-                R_wo = mmt3(R_hat, cam_R[k])
-                p_wo = x[0:3] - mv3(R_wo, cam_p[k])
-                m_n = mv3(R_wo, x_o)
-            if params[USE_CAM_VEL] > 0.5:
-                kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C)
-            if params[USE_CAM_POS] > 0.5 and anchor < k:
-                for i in range(3):
-                    cam_pos_cov[i, i] = params[CAM_POS_VAR]
-                    Pee[i, i] = cam_pos_drift_var[k, i]
-                kf_update_camera_position(x, P, C, Pee, mv3(R_wo, cam_p[k]) + p_wo, cam_pos_cov)
+_BOOL_FIELDS = frozenset({"imu_ok", "contact", "cone", "ok", "mag_ok", "slip"})
+_Inputs = TypeVar("_Inputs", SensorInputs, CameraInputs)
 
-        # Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes
-        # the gravity reference of the next attitude step a world specific force. Without a
-        # velocity measurement for aiding_timeout_s it falls back to quasi-static (a = 0).
-        aided = n_s > 0 or (cam_ok[k] and params[USE_CAM_VEL] > 0.5)
-        unaided_s = 0.0 if aided else unaided_s + dt[k]
-        if aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= params[AID_TIMEOUT]:
-            for i in range(3):
-                a_w[i] = (x[3 + i] - v_prev[i]) / dt[k]
-        else:
-            a_w[:] = 0.0
-        v_prev[:] = x[3:6]
 
-        out_p[k] = x[0:3]
-        out_v[k] = x[3:6]
-        out_q[k] = q_hat
-        out_b[k] = b_hat
-        out_cov_p[k] = P[0:3, 0:3]
-        out_cov_v[k] = P[3:6, 3:6]
-        out_cov_att[k] = P_att[0:3, 0:3]
-        out_nlo_q[k] = q_bar
-        out_nlo_b[k] = b_bar
-        out_step[k] = (monotonic_ns() - t_start) * 1e-9
-    return anchor
+def contiguous(inputs: _Inputs) -> _Inputs:
+    """The same inputs as C-contiguous float64 (bool for flags) arrays, the compiled layout."""
+    return type(inputs)._make(
+        np.ascontiguousarray(v, dtype=np.bool_ if f in _BOOL_FIELDS else np.float64)
+        for f, v in zip(inputs._fields, inputs, strict=True)
+    )
+
+
+def run_kernel(par: FilterParams, sens: SensorInputs, cam: CameraInputs) -> KernelOutputs:
+    """Allocate the outputs for N steps and L legs and run the compiled loop over them."""
+    n, n_legs = sens.contact.shape
+    out = KernelOutputs(
+        p=np.zeros((n, 3)),
+        q=np.zeros((n, 4)),
+        v=np.zeros((n, 3)),
+        b=np.zeros((n, 3)),
+        cov_p=np.zeros((n, 3, 3)),
+        cov_v=np.zeros((n, 3, 3)),
+        cov_att=np.zeros((n, 3, 3)),
+        slip=np.zeros((n, n_legs), dtype=np.bool_),
+        leg_v=np.zeros((n, 3)),
+        leg_cov=np.zeros((n, 3, 3)),
+        step=np.zeros(n),
+        nlo_q=np.zeros((n, 4)),
+        nlo_b=np.zeros((n, 3)),
+    )
+    run_filter(par, sens, cam, out)
+    return out

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from muse_graph.geometry import (
+    camera_to_base,
     pose_to_matrix,
     quat_multiply,
     quat_slerp,
@@ -186,19 +187,14 @@ class Trajectory:
         T_bc = np.asarray(T_bc, dtype=np.float64)
         if T_bc.shape != (4, 4):
             raise MetricsError(f"T_b_c must be a (4, 4) transform, got shape {T_bc.shape}")
-        R_cb = T_bc[:3, :3].T
-        p_cb = -R_cb @ T_bc[:3, 3]
         T_anchor = _anchor_pose(rec, int(cam.t_ns[0]), anchor)
         # T_o_b(t) = T_o_c(t) T_c_b, then left-multiply by A.
-        R_oc = quat_to_rot(cam.quat)
-        R_ob = R_oc @ R_cb
-        p_ob = cam.position + R_oc @ p_cb
+        R_ob, p_ob, v_ob = camera_to_base(T_bc, cam.quat, cam.position, cam.lin_vel, cam.ang_vel)
         R_w_ob0 = T_anchor[:3, :3] @ R_ob[0].T
         p_A = T_anchor[:3, 3] - R_w_ob0 @ p_ob[0]
         positions = p_ob @ R_w_ob0.T + p_A
         R_wb = R_w_ob0 @ R_ob
-        v_c = cam.lin_vel + np.cross(cam.ang_vel, p_cb)
-        velocities = np.einsum("ij,njk,nk->ni", R_w_ob0, R_oc, v_c)
+        velocities = v_ob @ R_w_ob0.T
         return cls(cam.t_ns, positions, rot_to_quat(R_wb), velocities, name="camera")
 
     # ---- views and transforms -------------------------------------------------------------

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from muse_graph.frontend.pipeline import camera_path_length, map_camera
+from muse_graph.frontend.camera import camera_path_length, map_camera
 from muse_graph.recording import CameraStream
 
 
@@ -34,7 +34,7 @@ def test_drift_variance_splits_horizontal_and_climb() -> None:
         ang_vel=np.zeros((n, 3)),
     )
     t_imu = np.arange(0, 4_000_000_001, 4_000_000, dtype=np.int64)
-    out = map_camera(cam, np.eye(4), t_imu, 0.05, 0.5, np.eye(3), 0.01, 0.05)
+    out, _ = map_camera(cam, np.eye(4), t_imu, 0.05, 0.5, np.eye(3), 0.01, 0.05)
     var = out.pos_drift_var
     assert var.shape == (t_imu.size, 3)
     assert np.all(var[0] == 0.0), "no drift at the anchor sample"

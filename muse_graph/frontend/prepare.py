@@ -1,0 +1,342 @@
+"""Everything the filter kernel needs that does not depend on the filter state, per sensor.
+
+The filter's steps are the IMU stamps plus the joint stamps inside IMU gaps; every other stream
+is associated with them by timestamp: joints and foot forces are interpolated linearly (contact
+flags take the previous sample), the camera as in :mod:`muse_graph.frontend.camera`.
+:func:`prepare` runs the per-sensor steps in order and returns the kernel's inputs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from muse_graph.config import FrontendConfig
+from muse_graph.errors import RecordingError
+from muse_graph.frontend.attitude import initial_attitude
+from muse_graph.frontend.camera import map_camera, no_camera
+from muse_graph.frontend.contact import hysteresis, resolve_mode
+from muse_graph.frontend.kernel import CameraInputs, FilterParams, SensorInputs, contiguous
+from muse_graph.frontend.leg_odometry import (
+    finite_difference_velocity,
+    leg_covariances,
+    leg_velocities,
+)
+from muse_graph.frontend.resample import covered_by, interp_columns, previous_sample
+from muse_graph.frontend.slip import friction_cone_violation
+from muse_graph.recording import Recording
+from muse_graph.robot import RobotModel
+
+F64 = NDArray[np.float64]
+I64 = NDArray[np.int64]
+BoolA = NDArray[np.bool_]
+
+CAMERA_OFF_WARNING = "yaw is gyro-only (camera off)"
+
+
+@dataclass(frozen=True)
+class Prepared:
+    """The kernel's inputs for one recording.
+
+    t: (N,) step stamps, ns; legs: leg names, the column order of the (N, L) inputs; params,
+    sensors, camera: the kernel's named inputs (C-contiguous); warnings: notes so far.
+    """
+
+    t: I64
+    legs: tuple[str, ...]
+    params: FilterParams
+    sensors: SensorInputs
+    camera: CameraInputs
+    warnings: list[str]
+
+
+def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> FilterParams:
+    """The kernel's scalar settings from the front-end config, |g| (m/s²) and the camera use."""
+    a, fu, s = cfg.attitude, cfg.fusion, cfg.slip
+    return FilterParams(
+        gravity=float(gravity),
+        k_p=float(a.k_p),
+        k_i=float(a.k_i),
+        b_max=float(a.bias_bound),
+        q_att=float(a.q_att),
+        q_bias=float(a.q_bias),
+        p0_att=float(a.p0_att),
+        p0_bias=float(a.p0_bias),
+        r_acc=float(a.r_acc),
+        r_mag_camera=float(a.r_mag_camera),
+        r_mag_self=float(a.r_mag_self),
+        reset_threshold=float(a.reset_threshold),
+        gap_gyro_std=float(a.gap_gyro_std),
+        aid_on=bool(a.acceleration_aided),
+        aid_timeout_s=float(a.aiding_timeout_s),
+        acc_density=float(fu.acc_noise_density),
+        cam_vel_var=float(fu.camera_velocity_std**2),
+        cam_pos_var=float(fu.camera_position_std**2),
+        p0_pos=float(fu.p0_position),
+        p0_vel=float(fu.p0_velocity),
+        gap_s=float(cfg.imu_gap_s),
+        gap_acc_std=float(fu.gap_acc_std),
+        use_cam_vel=bool(use_camera and fu.camera_velocity),
+        use_cam_pos=bool(use_camera and fu.camera_position),
+        slip_on=bool(s.enabled),
+        v_slip=float(s.v_slip),
+        v_slip_leave=float(s.v_slip_leave),
+        n_debounce=int(s.n_debounce),
+        slip_gain=float(s.slip_covariance_gain),
+    )
+
+
+def imu_in_base(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> tuple[F64, F64]:
+    """Gyro ω_b and specific force f_b (M, 3) of the IMU samples in the base (rad/s, m/s²), with
+    the lever-arm terms ω̇ × r + ω × (ω × r) removed when T_b_imu has a translation r."""
+    imu = rec.imu
+    T_b_imu = robot.resolve_transform(rec.meta.T_b_imu)
+    R_bi, r = T_b_imu[:3, :3], T_b_imu[:3, 3]
+    omega = imu.gyro @ R_bi.T
+    f_b = imu.acc @ R_bi.T
+    if np.linalg.norm(r) > 0:
+        w_dot = finite_difference_velocity(imu.t_ns, omega, cfg.leg_odometry.dq_cutoff_hz)
+        f_b = f_b - np.cross(w_dot, r) - np.cross(omega, np.cross(omega, r))
+    return omega, f_b
+
+
+def bridge_imu_gaps(
+    t_imu: I64,
+    omega: F64,
+    f_b: F64,
+    t_joints: I64,
+    rec: Recording,
+    robot: RobotModel,
+    cfg: FrontendConfig,
+    use_camera: bool,
+    warnings: list[str],
+) -> tuple[I64, BoolA, F64, F64, F64]:
+    """Filter steps (M,) ns: the IMU stamps plus the joint stamps inside IMU gaps longer than
+    ``cfg.imu_gap_s``, and per step: has-IMU flags (M,), omega and f_b (M, 3) in base, and the
+    extra attitude process density (M,) rad²/s.
+
+    On a gap step the angular rate is the camera's (ω_b = R_bc ω_c, as precise as a gyro) where a
+    camera sample lies within ``camera_timeout_s``, else the gyro interpolated across the gap,
+    whose error ``attitude.gap_gyro_std`` covers. f_b is interpolated but never used there.
+    """
+    n = t_imu.size
+    d = np.diff(t_imu)
+    gaps = np.flatnonzero(d > round(cfg.imu_gap_s * 1e9))
+    if gaps.size == 0:
+        return t_imu, np.ones(n, bool), omega, f_b, np.zeros(n)
+    lo = np.searchsorted(t_joints, t_imu[gaps], side="right")
+    hi = np.searchsorted(t_joints, t_imu[gaps + 1], side="left")
+    fill = np.concatenate([t_joints[a:b] for a, b in zip(lo, hi, strict=True)])
+    t = np.union1d(t_imu, fill).astype(np.int64)
+    imu_ok = np.isin(t, t_imu)
+    omega_t = interp_columns(t_imu, omega, t)
+    f_t = interp_columns(t_imu, f_b, t)
+    extra = np.zeros(t.size)
+    virt = np.flatnonzero(~imu_ok)
+    n_cam = 0
+    if virt.size:
+        from_cam = np.zeros(virt.size, bool)
+        if use_camera:
+            assert rec.camera is not None
+            cam = rec.camera
+            T_b_c = robot.resolve_transform(rec.meta.T_b_c)
+            w_b = cam.ang_vel @ T_b_c[:3, :3].T
+            j = np.clip(np.searchsorted(cam.t_ns, t[virt]), 1, max(len(cam) - 1, 1))
+            near = np.minimum(np.abs(t[virt] - cam.t_ns[j - 1]), np.abs(cam.t_ns[j] - t[virt]))
+            from_cam = near <= round(cfg.camera_timeout_s * 1e9)
+            if len(cam) >= 2 and from_cam.any():
+                omega_t[virt[from_cam]] = interp_columns(cam.t_ns, w_b, t[virt[from_cam]])
+            else:
+                from_cam[:] = False
+        n_cam = int(from_cam.sum())
+        extra[virt[~from_cam]] = cfg.attitude.gap_gyro_std**2
+    t0 = t_imu[0]
+    longest = int(np.argmax(d[gaps]))
+    k = int(gaps[longest])
+    warnings.append(
+        f"IMU gaps: {gaps.size} longer than {cfg.imu_gap_s:g} s (longest {d[k] * 1e-9:.3f} s at "
+        f"{(t_imu[k] - t0) * 1e-9:.3f} s), bridged on {virt.size} joint stamps without "
+        f"accelerometer ({n_cam} with the camera's angular rate)"
+    )
+    return t, imu_ok, omega_t, f_t, extra
+
+
+def joint_states(rec: Recording, robot: RobotModel, cfg: FrontendConfig, t: I64) -> tuple[F64, F64]:
+    """Configuration q (N, nq) and velocity v (N, nv) of the robot model at the steps t (N,):
+    the logged joints interpolated, q̇ from the log or by low-passed finite differences
+    (``leg_odometry.dq_source``)."""
+    js = rec.joints
+    jmap = robot.joint_map(js.names)
+    q_log = interp_columns(js.t_ns, js.q, t)
+    src = cfg.leg_odometry.dq_source
+    if src == "recording" and js.dq is None:
+        raise RecordingError("leg_odometry.dq_source is 'recording' but the log has no dq")
+    if js.dq is not None and src != "finite_difference":
+        dq_log = interp_columns(js.t_ns, js.dq, t)
+    else:
+        dq_j = finite_difference_velocity(js.t_ns, js.q, cfg.leg_odometry.dq_cutoff_hz)
+        dq_log = interp_columns(js.t_ns, dq_j, t)
+    return jmap.to_q(q_log), jmap.to_v(dq_log)
+
+
+def contact_forces(
+    rec: Recording,
+    robot: RobotModel,
+    cfg: FrontendConfig,
+    legs: tuple[str, ...],
+    t: I64,
+    q_all: F64,
+    v_all: F64,
+    dt: F64,
+) -> tuple[BoolA, F64 | None]:
+    """Stance flags (N, L) at the steps and the full foot forces (N, L, 3), N, if known."""
+    c = cfg.contact
+    feet = rec.feet
+    mode = resolve_mode(c.mode, feet, rec.joints)
+    if feet is not None:
+        missing = [leg for leg in legs if leg not in feet.legs]
+        if missing and mode != "torque":
+            raise RecordingError(
+                f"feet stream lacks leg(s) {missing} of the robot; it has {list(feet.legs)}"
+            )
+    force: F64 | None = None
+    if feet is not None and feet.force is not None and mode != "torque":
+        order = [feet.legs.index(leg) for leg in legs]
+        force = interp_columns(feet.t_ns, feet.force[:, order], t)
+    if mode == "force_norm":
+        assert force is not None
+        return hysteresis(np.linalg.norm(force, axis=-1), c.f_enter, c.f_leave), force
+    if mode == "normal_force":
+        assert feet is not None
+        order = [feet.legs.index(leg) for leg in legs]
+        fz = interp_columns(feet.t_ns, feet.fz[:, order], t)
+        return hysteresis(fz, c.f_enter, c.f_leave), force
+    if mode == "recorded":
+        assert feet is not None and feet.contact is not None
+        order = [feet.legs.index(leg) for leg in legs]
+        idx = previous_sample(feet.t_ns, t)
+        return np.ascontiguousarray(feet.contact[idx][:, order]), force
+    # torque mode: f = −(J^T)^+ (τ − τ_dyn), then the normal (base z) component.
+    js = rec.joints
+    assert js.tau is not None
+    tau = robot.joint_map(js.names).to_v(interp_columns(js.t_ns, js.tau, t))
+    v = a = None
+    if c.torque_dynamics:
+        v = v_all
+        a = np.gradient(v_all, np.cumsum(dt), axis=0)
+    f_est = robot.foot_forces_from_torque(q_all, v, a, tau)
+    return hysteresis(f_est[..., 2], c.f_enter, c.f_leave), f_est
+
+
+def contact_inputs(
+    rec: Recording,
+    robot: RobotModel,
+    cfg: FrontendConfig,
+    legs: tuple[str, ...],
+    t: I64,
+    q_all: F64,
+    v_all: F64,
+    dt: F64,
+    warnings: list[str],
+) -> tuple[BoolA, BoolA]:
+    """Stance flags (N, L), cleared where the feet stream has no samples (stance unknown there:
+    no leg odometry), and the friction-cone violations (N, L) of stance legs."""
+    contact, force = contact_forces(rec, robot, cfg, legs, t, q_all, v_all, dt)
+    feet = rec.feet
+    if feet is not None and resolve_mode(cfg.contact.mode, feet, rec.joints) != "torque":
+        covered = covered_by(feet.t_ns, t, round(cfg.contact.max_gap_s * 1e9))
+        contact = contact & covered[:, None]
+    cone = np.zeros_like(contact)
+    if cfg.slip.enabled and cfg.slip.friction_cone:
+        if force is None:
+            warnings.append("friction-cone slip test skipped: no full foot forces")
+        else:
+            cone = friction_cone_violation(force, cfg.slip.mu) & contact
+    return contact, cone
+
+
+def leg_inputs(
+    robot: RobotModel, cfg: FrontendConfig, q_all: F64, v_all: F64, omega: F64
+) -> tuple[F64, F64, F64]:
+    """Feet p (N, L, 3) in base, m, and the per-leg base velocities −(J q̇ + ω × p) (N, L, 3)
+    m/s with their covariances (N, L, 3, 3), in ``robot.legs`` order."""
+    p_feet, J = robot.leg_kinematics(q_all)
+    legs = tuple(robot.legs)
+    # Only each leg's own joints move its foot: keep those Jacobian columns (N, L, 3, n_l).
+    cols = [list(robot.leg_v_indices(leg)) for leg in legs]
+    if len({len(c) for c in cols}) == 1:
+        J = np.stack([J[:, i][:, :, c] for i, c in enumerate(cols)], axis=1)
+        v_all = np.stack([v_all[:, c] for c in cols], axis=1)
+    else:
+        v_all = np.repeat(v_all[:, None, :], len(legs), axis=1)
+    lo = cfg.leg_odometry
+    v_legs = leg_velocities(p_feet, J, v_all, omega)
+    cov_legs = leg_covariances(p_feet, J, lo.joint_velocity_std, lo.gyro_std, lo.velocity_std_floor)
+    return p_feet, v_legs, cov_legs
+
+
+def camera_inputs(
+    rec: Recording,
+    robot: RobotModel,
+    cfg: FrontendConfig,
+    t: I64,
+    R0: F64,
+    use_camera: bool,
+    warnings: list[str],
+) -> CameraInputs:
+    """The camera through T_b_c at the steps t (N,), or no camera samples at all."""
+    if not use_camera:
+        warnings.append(CAMERA_OFF_WARNING)
+        return no_camera(t.size)
+    assert rec.camera is not None
+    fu = cfg.fusion
+    cam, gaps = map_camera(
+        rec.camera,
+        robot.resolve_transform(rec.meta.T_b_c),
+        t,
+        cfg.camera_timeout_s,
+        cfg.camera_gap_warn_s,
+        R0,
+        fu.camera_position_drift,
+        fu.camera_climb_drift,
+    )
+    warnings.extend(f"camera dropout {a:.1f}–{b:.1f} s" for a, b in gaps)
+    return cam
+
+
+def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
+    """The kernel's inputs for a whole recording (see the module docstring)."""
+    warnings: list[str] = []
+    if len(rec.imu) < 2:
+        raise RecordingError("frontend: the IMU stream needs at least 2 samples")
+    js = rec.joints
+    if len(js) < 2:
+        raise RecordingError("frontend: the joints stream needs at least 2 samples")
+    omega, f_b = imu_in_base(rec, robot, cfg)
+    # Steps: the IMU stamps, plus the joint stamps inside IMU gaps (legs and camera carry on).
+    use_camera = bool(cfg.camera and rec.camera is not None and len(rec.camera) > 0)
+    t, imu_ok, omega, f_b, q_att_extra = bridge_imu_gaps(
+        rec.imu.t_ns, omega, f_b, js.t_ns, rec, robot, cfg, use_camera, warnings
+    )
+    dt = np.zeros(t.size)
+    dt[1:] = np.diff(t).astype(np.float64) * 1e-9  # from timestamps, never a nominal rate
+    q_all, v_all = joint_states(rec, robot, cfg, t)
+    legs = tuple(robot.legs)
+    contact, cone = contact_inputs(rec, robot, cfg, legs, t, q_all, v_all, dt, warnings)
+    p_feet, v_legs, cov_legs = leg_inputs(robot, cfg, q_all, v_all, omega)
+    n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
+    R0 = initial_attitude(f_b[:n_init])
+    camera = camera_inputs(rec, robot, cfg, t, R0, use_camera, warnings)
+    sensors = SensorInputs(
+        dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, contact, cone, R0
+    )
+    return Prepared(
+        t=t,
+        legs=legs,
+        params=kernel_params(cfg, rec.meta.gravity, use_camera),
+        sensors=contiguous(sensors),
+        camera=contiguous(camera),
+        warnings=warnings,
+    )
