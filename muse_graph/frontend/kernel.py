@@ -3,10 +3,11 @@
 Everything that does not depend on the filter state is computed beforehand by the pipeline and
 passed in as arrays at the filter's step rate (N steps, L legs), grouped in named tuples
 (:class:`FilterParams`, :class:`SensorInputs`, :class:`CameraInputs`, :class:`KernelOutputs`),
-which numba compiles to plain structs. One step is four compiled step functions in this order:
-:func:`attitude_step`, :func:`predict_step`, :func:`legs_step` (leg odometry and the slip test)
-and :func:`camera_step`, then the acceleration aiding of the next step's attitude. Outputs are
-written into preallocated arrays.
+which numba compiles to plain structs; the filter state is described by :class:`Attitude`,
+:class:`Fusion`, :class:`Legs` and :class:`Anchor`. One step is four compiled step functions in
+this order: :func:`attitude_step`, :func:`predict_step`, :func:`legs_step` (leg odometry and the
+slip test) and :func:`camera_step`, then the acceleration aiding of the next step's attitude.
+Outputs are written into preallocated arrays.
 """
 
 from __future__ import annotations
@@ -145,7 +146,7 @@ class KernelOutputs(NamedTuple):
 
 class Attitude(NamedTuple):
     """NLO estimate (R_bar (3, 3), q_bar (4,), b_bar (3,)) and XKF estimate (q_hat (4,), b_hat
-    (3,), P_att (6, 6) over [δθ_b, δb])."""
+    (3,), P_att (6, 6) over [δθ_b, δb]); the initial state (each step returns new arrays)."""
 
     R_bar: F64
     q_bar: F64
@@ -156,7 +157,7 @@ class Attitude(NamedTuple):
 
 
 class Fusion(NamedTuple):
-    """The [p, v] KF's arrays, updated in place.
+    """The [p, v] KF's arrays, updated in place (u_prev is replaced every step).
 
     x: (6,) [p_w, v_w]; P: (6, 6); C: (6, 3) cov([p, v], camera drift e); Pee, cam_pos_cov:
     (3, 3) drift and white-noise covariance of a camera position; cam_vel_cov: (3, 3); u_prev:
@@ -185,13 +186,20 @@ class Legs(NamedTuple):
 
 
 class Anchor(NamedTuple):
-    """The camera odometry frame o in the filter's world: step, the first camera step (−1
-    before), R_wo (3, 3), p_wo (3,), and the pseudo-magnetometer's world reference m_n (3,)."""
+    """The camera odometry frame o in the filter's world, updated in place: step (1,), the first
+    camera step (−1 before), R_wo (3, 3), p_wo (3,), and the pseudo-magnetometer's world
+    reference m_n (3,)."""
 
-    step: int
+    step: NDArray[np.int64]
     R_wo: F64
     p_wo: F64
     m_n: F64
+
+
+# The step functions take plain arrays, not the named tuples, and are inlined into run_filter:
+# reading an array field of a tuple, or passing an array into a compiled call, costs an atomic
+# reference-count pair that the compiler does not remove, which made the loop 20-40 % slower
+# (9 µs instead of 6.6 µs per step on rocks). run_filter unpacks the tuples once, before the loop.
 
 
 @njit(cache=True)
@@ -202,159 +210,146 @@ def _reset_att_cov(P_att, par):
         P_att[3 + i, 3 + i] = par.p0_bias
 
 
-@njit(cache=True)
-def attitude_step(att, par, sens, cam, k, anchored, m_n, f_ref):
-    """NLO then XKF over step k ≥ 1; returns the new :class:`Attitude`.
+@njit(cache=True, inline="always")
+def attitude_step(
+    par, h, w_mid, f_b, imu_ok, q_extra, m_b, cam_mag, fresh, m_n, f_ref,
+    R_bar, q_bar, b_bar, q_hat0, b_hat0, P_att0,
+):  # fmt: skip
+    """NLO then XKF over one step; returns the new state (R_bar, q_bar, b_bar, q_hat, b_hat,
+    P_att), as in :class:`Attitude`.
 
-    anchored: the camera frame is anchored (its pseudo-magnetometer can be used); m_n: (3,)
-    world reference of the pseudo-magnetometer; f_ref: (3,) world specific force, the gravity
-    reference (a_w − g_w). Without a real camera sample the pseudo-magnetometer is
-    self-referenced (R̄^T m_n). The XKF is reset to the NLO when they diverge.
+    par: :class:`FilterParams`; h: the step, s; w_mid: (3,) mean gyro over the step, rad/s;
+    f_b: (3,) specific force; imu_ok: the step has an accelerometer sample; q_extra: added
+    attitude process density, rad²/s; m_b: (3,) pseudo-magnetometer in base (the camera's, or
+    self-referenced R̄^T m_n without it); cam_mag: m_b is the camera's; fresh: a new camera
+    sample; m_n: (3,) its world reference; f_ref: (3,) world specific force, the gravity
+    reference (a_w − g_w); R_bar ... P_att0: the state before the step. The XKF is reset to
+    the NLO when they diverge.
     """
-    R_bar, q_bar, b_bar = att.R_bar, att.q_bar, att.b_bar
-    h = sens.dt[k]
-    w_mid = 0.5 * (sens.omega[k - 1] + sens.omega[k])
-    f_b = sens.f_b[k]
-    cam_mag = anchored and cam.mag_ok[k]
-    m_b = cam.mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
-    if sens.imu_ok[k]:
+    if imu_ok:
         R_new, b_new = nlo_step(
             R_bar, b_bar, w_mid, f_b, m_b, m_n, h, par.k_p, par.k_i, par.b_max, cam_mag, f_ref
         )
     else:  # no accelerometer: propagate only
         R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
     q_new = quat_continuous(R_new, q_bar)
-    fresh = cam_mag and cam.ok[k]
     z_f = f_b / np.sqrt(dot3(f_b, f_b))
     z_m = m_b / np.sqrt(dot3(m_b, m_b))
     r_m = par.r_mag_camera if fresh else par.r_mag_self
-    q_att = par.q_att + sens.q_att_extra[k]
+    q_att = par.q_att + q_extra
     if h > par.gap_s:  # the rotation across an unbridged gap is unknown
         q_att += par.gap_gyro_std**2
     q_hat, b_hat, P_att = xkf_step(
-        att.q_hat, att.b_hat, att.P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
-        z_f, z_m, m_n, True, par.r_acc, r_m, q_att, par.q_bias, sens.imu_ok[k], f_ref,
+        q_hat0, b_hat0, P_att0, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
+        z_f, z_m, m_n, True, par.r_acc, r_m, q_att, par.q_bias, imu_ok, f_ref,
     )  # fmt: skip
     if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < par.reset_threshold:
         q_hat = q_new.copy()
         b_hat = b_new.copy()
         _reset_att_cov(P_att, par)
-    return Attitude(R_new, q_new, b_new, q_hat, b_hat, P_att)
+    return R_new, q_new, b_new, q_hat, b_hat, P_att
 
 
-@njit(cache=True)
-def predict_step(kf, par, sens, k, R_hat, g_w, with_imu):
-    """KF prediction into step k with u = R̂ f_b + g_w; with_imu: IMU samples at both ends and
-    no gap, else (k ≥ 1) an unknown acceleration of density ``gap_acc_std``."""
-    u = mv3(R_hat, sens.f_b[k]) + g_w
+@njit(cache=True, inline="always")
+def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
+    """KF prediction into step k with u = R̂ f_b[k] + g_w (dt (N,), f_b (N, 3)); with_imu: IMU
+    samples at both ends and no gap, else (k ≥ 1) an unknown acceleration of density
+    ``gap_acc_std``. x, P, C: as in :class:`Fusion`, updated in place; u_prev: (3,) u of the
+    previous step. Returns u."""
+    u = mv3(R_hat, f_b[k]) + g_w
     if with_imu:
-        kf_predict(kf.x, kf.P, kf.u_prev, u, sens.dt[k], par.acc_density, kf.C)
+        kf_predict(x, P, u_prev, u, dt[k], par.acc_density, C)
     elif k > 0:
         zero3 = np.zeros(3)
-        kf_predict(kf.x, kf.P, zero3, zero3, sens.dt[k], par.gap_acc_std, kf.C)
-    kf.u_prev[:] = u
+        kf_predict(x, P, zero3, zero3, dt[k], par.gap_acc_std, C)
+    return u
 
 
-@njit(cache=True)
-def _slip_flags(legs, par, sens, out, k, R_hat, b_hat, v_pred):
-    """Bias-corrected leg velocities and slip flags of step k; returns (any stance leg, any
-    non-slipping stance leg, any non-slipping stance leg with a clear debouncer)."""
-    any_good = False
-    any_clean = False
-    any_stance = False
-    counters, kin_slip = legs.counters, legs.kin_slip
-    for leg in range(counters.shape[0]):
-        legs.v_legs[leg] = sens.v_legs_pre[k, leg] + cross(b_hat, sens.p_feet[k, leg])
-        stance = sens.contact[k, leg]
-        s = False
-        if par.slip_on and stance and k > 0:
-            speed = foot_speed_horizontal(v_pred, R_hat, legs.v_legs[leg])
-            v_leave = min(par.v_slip_leave, par.v_slip)
-            counters[leg], kin_slip[leg] = debounce_step(
-                counters[leg], kin_slip[leg], speed, True, par.v_slip, v_leave, par.n_debounce
-            )
-            s = kin_slip[leg] or sens.cone[k, leg]
-        else:
-            counters[leg] = 0
-            kin_slip[leg] = False
-        out.slip[k, leg] = s
-        any_stance = any_stance or stance
-        any_good = any_good or (stance and not s)
-        any_clean = any_clean or (stance and not s and counters[leg] == 0)
-    return any_stance, any_good, any_clean
-
-
-@njit(cache=True)
-def legs_step(kf, legs, par, sens, out, k, R_hat, b_hat):
+@njit(cache=True, inline="always")
+def legs_step(
+    par, k, v_pre, p_feet, contact, cone, cov_legs, R_hat, b_hat,
+    counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+):  # fmt: skip
     """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
-    update; writes ``out.slip``, ``out.leg_v``, ``out.leg_cov`` and returns the number of legs
-    used.
+    update; writes ``slip`` (N, L), ``leg_v`` (N, 3), ``leg_cov`` (N, 3, 3) and returns the
+    number of legs used. v_pre ... cov_legs: as in :class:`SensorInputs`; counters ... v_legs:
+    the debouncers and scratch, as in :class:`Legs`; x, P, C: as in :class:`Fusion`.
 
     A leg whose foot speed is above v_slip but not yet debounced is a suspect: flagged only
     after n_debounce samples, but left out of the average already when clean legs remain, so a
     starting slide does not pull the velocity the test itself relies on.
     """
-    v_pred = kf.x[3:6].copy()
-    any_stance, any_good, any_clean = _slip_flags(legs, par, sens, out, k, R_hat, b_hat, v_pred)
-    for leg in range(legs.use.shape[0]):
-        stance = sens.contact[k, leg]
-        if any_clean:
-            legs.use[leg] = stance and not out.slip[k, leg] and legs.counters[leg] == 0
-        elif any_good:
-            legs.use[leg] = stance and not out.slip[k, leg]
+    v_pred = x[3:6].copy()
+    test = par.slip_on and k > 0
+    v_enter, v_leave, n_deb = par.v_slip, min(par.v_slip_leave, par.v_slip), par.n_debounce
+    any_good = False  # a stance leg without slip
+    any_clean = False  # ... whose debouncer is also clear
+    any_stance = False
+    for leg in range(counters.shape[0]):
+        v_legs[leg] = v_pre[k, leg] + cross(b_hat, p_feet[k, leg])
+        stance = contact[k, leg]
+        s = False
+        if test and stance:
+            speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
+            counters[leg], kin_slip[leg] = debounce_step(
+                counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
+            )
+            s = kin_slip[leg] or cone[k, leg]
         else:
-            legs.use[leg] = stance
+            counters[leg] = 0
+            kin_slip[leg] = False
+        slip[k, leg] = s
+        any_stance = any_stance or stance
+        any_good = any_good or (stance and not s)
+        any_clean = any_clean or (stance and not s and counters[leg] == 0)
+    for leg in range(use.shape[0]):
+        if any_clean:
+            use[leg] = contact[k, leg] and not slip[k, leg] and counters[leg] == 0
+        elif any_good:
+            use[leg] = contact[k, leg] and not slip[k, leg]
+        else:
+            use[leg] = contact[k, leg]
     gain = 1.0
     if any_stance and not any_good:
         gain = par.slip_gain  # only slipping legs remain: keep them, trust them less
-    v_b, cov_b, n_s = fuse_legs(legs.v_legs, sens.cov_legs[k], legs.use)
+    v_b, cov_b, n_s = fuse_legs(v_legs, cov_legs[k], use)
     cov_b *= gain
-    out.leg_v[k] = v_b
-    out.leg_cov[k] = cov_b
+    leg_v[k] = v_b
+    leg_cov[k] = cov_b
     if n_s > 0:
         if k == 0:
-            kf.x[3:6] = mv3(R_hat, v_b)
+            x[3:6] = mv3(R_hat, v_b)
         else:
-            kf_update(kf.x, kf.P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, kf.C)
+            kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, C)
     return n_s
 
 
-@njit(cache=True)
-def camera_step(kf, anc, par, cam, k, R_hat):
-    """Camera velocity and position updates of step k; the odometry frame o is anchored to the
-    filter's pose at the first camera step. Returns the (possibly new) :class:`Anchor`."""
-    if not cam.ok[k]:
-        return anc
-    if anc.step < 0:
-        R_wo = mmt3(R_hat, cam.R[k])
+@njit(cache=True, inline="always")
+def camera_step(
+    par, k, cam_R, cam_p, cam_v, drift, R_hat, x, P, C, Pee, cam_pos_cov, cam_vel_cov,
+    step, R_wo, p_wo, m_n,
+):  # fmt: skip
+    """Camera velocity and position updates of a step k with a camera sample; the odometry
+    frame o is anchored to the filter's pose at the first camera step.
+
+    cam_R ... drift: as in :class:`CameraInputs`; x ... cam_vel_cov: as in :class:`Fusion`;
+    step ... m_n: as in :class:`Anchor`, updated in place.
+    """
+    if step[0] < 0:
+        step[0] = k
+        R_wo[:, :] = mmt3(R_hat, cam_R[k])
+        p_wo[:] = x[0:3] - mv3(R_wo, cam_p[k])
         x_o = np.zeros(3)
         x_o[0] = 1.0
-        anc = Anchor(k, R_wo, kf.x[0:3] - mv3(R_wo, cam.p[k]), mv3(R_wo, x_o))
+        m_n[:] = mv3(R_wo, x_o)
     if par.use_cam_vel:
-        kf_update(kf.x, kf.P, mv3(anc.R_wo, cam.v[k]), kf.cam_vel_cov, 3, kf.C)
-    if par.use_cam_pos and anc.step < k:
+        kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C)
+    if par.use_cam_pos and step[0] < k:
         for i in range(3):
-            kf.cam_pos_cov[i, i] = par.cam_pos_var
-            kf.Pee[i, i] = cam.pos_drift_var[k, i]
-        z = mv3(anc.R_wo, cam.p[k]) + anc.p_wo
-        kf_update_camera_position(kf.x, kf.P, kf.C, kf.Pee, z, kf.cam_pos_cov)
-    return anc
-
-
-@njit(cache=True)
-def _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s):
-    """Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes the
-    gravity reference of the next attitude step a world specific force. Without a velocity
-    measurement for ``aid_timeout_s`` it falls back to quasi-static (a = 0). Returns the time
-    since the last velocity measurement, s."""
-    unaided_s = 0.0 if aided else unaided_s + dt[k]
-    if par.aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= par.aid_timeout_s:
-        for i in range(3):
-            kf.a_w[i] = (kf.x[3 + i] - kf.v_prev[i]) / dt[k]
-    else:
-        kf.a_w[:] = 0.0
-    kf.v_prev[:] = kf.x[3:6]
-    return unaided_s
+            cam_pos_cov[i, i] = par.cam_pos_var
+            Pee[i, i] = drift[k, i]
+        z = mv3(R_wo, cam_p[k]) + p_wo
+        kf_update_camera_position(x, P, C, Pee, z, cam_pos_cov)
 
 
 @njit(cache=True)
@@ -380,22 +375,10 @@ def _initial_state(par, sens, g_w):
         np.zeros(n_legs, dtype=np.bool_),
         np.empty((n_legs, 3)),
     )
-    return att, kf, legs
-
-
-@njit(cache=True)
-def _store(out, k, att, kf, t_start):
-    x, P = kf.x, kf.P
-    out.p[k] = x[0:3]
-    out.v[k] = x[3:6]
-    out.q[k] = att.q_hat
-    out.b[k] = att.b_hat
-    out.cov_p[k] = P[0:3, 0:3]
-    out.cov_v[k] = P[3:6, 3:6]
-    out.cov_att[k] = att.P_att[0:3, 0:3]
-    out.nlo_q[k] = att.q_bar
-    out.nlo_b[k] = att.b_bar
-    out.step[k] = (monotonic_ns() - t_start) * 1e-9
+    x_o = np.zeros(3)
+    x_o[0] = 1.0
+    anc = Anchor(np.full(1, -1, dtype=np.int64), np.eye(3), np.zeros(3), x_o)
+    return att, kf, legs, anc
 
 
 @njit(cache=True)
@@ -409,27 +392,69 @@ def run_filter(par, sens, cam, out):
     n = sens.dt.shape[0]
     g_w = np.zeros(3)
     g_w[2] = -par.gravity
-    x_o = np.zeros(3)
-    x_o[0] = 1.0
-    att, kf, legs = _initial_state(par, sens, g_w)
-    anc = Anchor(-1, np.eye(3), np.zeros(3), x_o)
+    att, kf, legs, anc = _initial_state(par, sens, g_w)
+    # Every field is unpacked once, here (see the note above attitude_step); the state arrays
+    # are updated in place.
+    dt, imu_ok, omega, f_b, q_extra = sens.dt, sens.imu_ok, sens.omega, sens.f_b, sens.q_att_extra
+    v_pre, p_feet, contact, cone = sens.v_legs_pre, sens.p_feet, sens.contact, sens.cone
+    cov_legs = sens.cov_legs
+    cam_ok, cam_R, cam_p, cam_v, drift = cam.ok, cam.R, cam.p, cam.v, cam.pos_drift_var
+    mag_b, mag_ok = cam.mag_b, cam.mag_ok
+    R_bar, q_bar, b_bar, q_hat, b_hat, P_att = att
+    x, P, C, Pee, cam_pos_cov, cam_vel_cov, u_prev, a_w, v_prev = kf
+    counters, kin_slip, use, v_legs = legs
+    anchor, R_wo, p_wo, m_n = anc
+    out_p, out_q, out_v, out_b, out_cov_p, out_cov_v, out_cov_att = (
+        out.p, out.q, out.v, out.b, out.cov_p, out.cov_v, out.cov_att
+    )  # fmt: skip
+    slip, leg_v, leg_cov, step_s = out.slip, out.leg_v, out.leg_cov, out.step
+    out_nlo_q, out_nlo_b = out.nlo_q, out.nlo_b
     unaided_s = 1e9
-    dt = sens.dt
     for k in range(n):
         t_start = monotonic_ns()
         # The step has IMU samples at both ends and no gap between them.
-        with_imu = k > 0 and sens.imu_ok[k] and sens.imu_ok[k - 1] and dt[k] <= par.gap_s
+        with_imu = k > 0 and imu_ok[k] and imu_ok[k - 1] and dt[k] <= par.gap_s
         if k > 0:
-            f_ref = kf.a_w - g_w  # world specific force: the attitude's gravity reference
-            att = attitude_step(att, par, sens, cam, k, anc.step >= 0, anc.m_n, f_ref)
-        R_hat = quat_to_rot(att.q_hat)
-        predict_step(kf, par, sens, k, R_hat, g_w, with_imu)
-        n_s = legs_step(kf, legs, par, sens, out, k, R_hat, att.b_hat)
-        anc = camera_step(kf, anc, par, cam, k, R_hat)
-        aided = n_s > 0 or (cam.ok[k] and par.use_cam_vel)
-        unaided_s = _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s)
-        _store(out, k, att, kf, t_start)
-    return anc.step
+            cam_mag = anchor[0] >= 0 and mag_ok[k]
+            m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
+            R_bar, q_bar, b_bar, q_hat, b_hat, P_att = attitude_step(
+                par, dt[k], 0.5 * (omega[k - 1] + omega[k]), f_b[k], imu_ok[k], q_extra[k], m_b,
+                cam_mag, cam_mag and cam_ok[k], m_n, a_w - g_w,  # f_ref: the world specific force
+                R_bar, q_bar, b_bar, q_hat, b_hat, P_att,
+            )  # fmt: skip
+        R_hat = quat_to_rot(q_hat)
+        u_prev = predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev)
+        n_s = legs_step(
+            par, k, v_pre, p_feet, contact, cone, cov_legs, R_hat, b_hat,
+            counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+        )  # fmt: skip
+        if cam_ok[k]:
+            camera_step(
+                par, k, cam_R, cam_p, cam_v, drift, R_hat, x, P, C, Pee, cam_pos_cov,
+                cam_vel_cov, anchor, R_wo, p_wo, m_n,
+            )  # fmt: skip
+        # Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes
+        # the gravity reference of the next attitude step a world specific force. Without a
+        # velocity measurement for aid_timeout_s it falls back to quasi-static (a = 0).
+        aided = n_s > 0 or (cam_ok[k] and par.use_cam_vel)
+        unaided_s = 0.0 if aided else unaided_s + dt[k]
+        if par.aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= par.aid_timeout_s:
+            for i in range(3):
+                a_w[i] = (x[3 + i] - v_prev[i]) / dt[k]
+        else:
+            a_w[:] = 0.0
+        v_prev[:] = x[3:6]
+        out_p[k] = x[0:3]
+        out_v[k] = x[3:6]
+        out_q[k] = q_hat
+        out_b[k] = b_hat
+        out_cov_p[k] = P[0:3, 0:3]
+        out_cov_v[k] = P[3:6, 3:6]
+        out_cov_att[k] = P_att[0:3, 0:3]
+        out_nlo_q[k] = q_bar
+        out_nlo_b[k] = b_bar
+        step_s[k] = (monotonic_ns() - t_start) * 1e-9
+    return anchor[0]
 
 
 _BOOL_FIELDS = frozenset({"imu_ok", "contact", "cone", "ok", "mag_ok", "slip"})
