@@ -108,9 +108,8 @@ def bridge_imu_gaps(
     f_b: F64,
     t_joints: I64,
     rec: Recording,
-    robot: RobotModel,
+    T_b_c: F64 | None,
     cfg: FrontendConfig,
-    use_camera: bool,
     warnings: list[str],
 ) -> tuple[I64, BoolA, F64, F64, F64]:
     """Filter steps (M,) ns: the IMU stamps plus the joint stamps inside IMU gaps longer than
@@ -120,6 +119,7 @@ def bridge_imu_gaps(
     On a gap step the angular rate is the camera's (ω_b = R_bc ω_c, as precise as a gyro) where a
     camera sample lies within ``camera_timeout_s``, else the gyro interpolated across the gap,
     whose error ``attitude.gap_gyro_std`` covers. f_b is interpolated but never used there.
+    T_b_c: (4, 4) camera in base, None when the camera is not used.
     """
     n = t_imu.size
     d = np.diff(t_imu)
@@ -138,10 +138,9 @@ def bridge_imu_gaps(
     n_cam = 0
     if virt.size:
         from_cam = np.zeros(virt.size, bool)
-        if use_camera:
+        if T_b_c is not None:
             assert rec.camera is not None
             cam = rec.camera
-            T_b_c = robot.resolve_transform(rec.meta.T_b_c)
             w_b = cam.ang_vel @ T_b_c[:3, :3].T
             j = np.clip(np.searchsorted(cam.t_ns, t[virt]), 1, max(len(cam) - 1, 1))
             near = np.minimum(np.abs(t[virt] - cam.t_ns[j - 1]), np.abs(cam.t_ns[j] - t[virt]))
@@ -279,22 +278,22 @@ def leg_inputs(
 
 def camera_inputs(
     rec: Recording,
-    robot: RobotModel,
+    T_b_c: F64 | None,
     cfg: FrontendConfig,
     t: I64,
     R0: F64,
-    use_camera: bool,
     warnings: list[str],
 ) -> CameraInputs:
-    """The camera through T_b_c at the steps t (N,), or no camera samples at all."""
-    if not use_camera:
+    """The camera through T_b_c (4, 4) at the steps t (N,), or no camera samples at all when
+    T_b_c is None (camera not used)."""
+    if T_b_c is None:
         warnings.append(CAMERA_OFF_WARNING)
         return no_camera(t.size)
     assert rec.camera is not None
     fu = cfg.fusion
     cam, gaps = map_camera(
         rec.camera,
-        robot.resolve_transform(rec.meta.T_b_c),
+        T_b_c,
         t,
         cfg.camera_timeout_s,
         cfg.camera_gap_warn_s,
@@ -317,8 +316,9 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     omega, f_b = imu_in_base(rec, robot, cfg)
     # Steps: the IMU stamps, plus the joint stamps inside IMU gaps (legs and camera carry on).
     use_camera = bool(cfg.camera and rec.camera is not None and len(rec.camera) > 0)
+    T_b_c = robot.resolve_transform(rec.meta.T_b_c) if use_camera else None  # resolved once
     t, imu_ok, omega, f_b, q_att_extra = bridge_imu_gaps(
-        rec.imu.t_ns, omega, f_b, js.t_ns, rec, robot, cfg, use_camera, warnings
+        rec.imu.t_ns, omega, f_b, js.t_ns, rec, T_b_c, cfg, warnings
     )
     dt = np.zeros(t.size)
     dt[1:] = np.diff(t).astype(np.float64) * 1e-9  # from timestamps, never a nominal rate
@@ -328,7 +328,7 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     p_feet, v_legs, cov_legs = leg_inputs(robot, cfg, q_all, v_all, omega)
     n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
     R0 = initial_attitude(f_b[:n_init])
-    camera = camera_inputs(rec, robot, cfg, t, R0, use_camera, warnings)
+    camera = camera_inputs(rec, T_b_c, cfg, t, R0, warnings)
     sensors = SensorInputs(
         dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, contact, cone, R0
     )
