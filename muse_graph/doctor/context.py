@@ -13,7 +13,7 @@ from numpy.typing import NDArray
 from muse_graph.config import Config
 from muse_graph.doctor.rest_window import RestWindow, find_rest_window
 from muse_graph.frontend.leg_odometry import finite_difference_velocity, leg_velocities
-from muse_graph.frontend.pipeline import interp_columns
+from muse_graph.frontend.resample import interp_columns
 from muse_graph.recording import Recording
 
 if TYPE_CHECKING:

@@ -11,7 +11,7 @@ from numpy.typing import NDArray
 from muse_graph.doctor.context import DoctorInput
 from muse_graph.doctor.report import Report, Status
 from muse_graph.frontend.contact import hysteresis
-from muse_graph.frontend.pipeline import interp_columns
+from muse_graph.frontend.resample import interp_columns
 
 F64 = NDArray[np.float64]
 BoolA = NDArray[np.bool_]
