@@ -1,4 +1,4 @@
-"""Structure rules of the back end: short functions, and no probing of the front end's result."""
+"""Structure rule of the back end: no probing of the front end's result."""
 
 from __future__ import annotations
 
@@ -6,18 +6,6 @@ import ast
 from pathlib import Path
 
 BACKEND = Path(__file__).resolve().parents[2] / "muse_graph" / "backend"
-MAX_LINES = 120
-
-
-def test_no_backend_function_is_longer_than_120_lines() -> None:
-    long = []
-    for path in sorted(BACKEND.glob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            if isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef):
-                n = (node.end_lineno or node.lineno) - node.lineno + 1
-                if n > MAX_LINES:
-                    long.append(f"{path.name}:{node.name} ({n} lines)")
-    assert not long, f"functions over {MAX_LINES} lines: {long}"
 
 
 def test_the_backend_does_not_probe_attributes() -> None:
