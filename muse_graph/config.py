@@ -279,6 +279,12 @@ class SlipConfig(StrictModel):
         description="a slipping stance foot stays flagged until its horizontal speed falls below "
         "this, m/s (capped at v_slip)",
     )
+    mode: Literal["drop", "inflate"] = Field(
+        "drop",
+        description="drop: slipping (and merely suspect) legs leave the leg average, R1 is "
+        "inflated only when no clean stance leg is left; inflate (the MUSE paper): every stance "
+        "leg stays in the average and R1 is inflated whenever a stance leg slips",
+    )
     slip_covariance_gain: float = Field(
         1e3,
         ge=1,
@@ -298,27 +304,53 @@ class AttitudeConfig(StrictModel):
     bias_bound: float = Field(
         0.1, gt=0, description="NLO gyro-bias saturation, each axis in [-bound, bound], rad/s"
     )
+    bias_gate_deg: float = Field(
+        5.0,
+        gt=0,
+        le=90,
+        description="the NLO updates its gyro bias only while its innovation is below this "
+        "angle, deg (90: always), so a large initial error does not wind the bias up",
+    )
     q_att: float = Field(
         1e-6, gt=0, description="XKF attitude process noise density (gyro noise²), rad²/s"
     )
     q_bias: float = Field(1e-8, ge=0, description="XKF gyro-bias random-walk density, rad²/s³")
-    p0_att: float = Field(1e-6, gt=0, description="XKF initial attitude variance, rad²")
-    p0_bias: float = Field(1e-6, gt=0, description="XKF initial gyro-bias variance, rad²/s²")
+    p0_att: float = Field(
+        1e-3,
+        gt=0,
+        description="XKF initial attitude variance (also after a reset), rad²: about the NLO's "
+        "error after its transient",
+    )
+    p0_bias: float = Field(
+        1e-4,
+        gt=0,
+        description="XKF initial gyro-bias variance, rad²/s² (MEMS turn-on biases reach "
+        "several mrad/s; 1e-6 left a 0.7° XKF tilt error for tens of seconds)",
+    )
     r_acc: float = Field(
         0.004,
         gt=0,
         description="XKF variance of the normalized accelerometer direction, per axis (with "
         "acceleration aiding the gait accelerations are in the reference, not in this noise)",
     )
-    acceleration_aided: bool = Field(
-        True,
-        description="gravity reference of the NLO and XKF from the fusion KF's acceleration "
-        "(a world specific force, Grip et al. 2015); false: quasi-static (0, 0, g)",
+    gravity_reference: Literal["constant", "leg_observer", "kf_acceleration"] = Field(
+        "leg_observer",
+        description="what the NLO and XKF compare the accelerometer with. constant (the MUSE "
+        "paper): f_b against (0, 0, g), gait accelerations are noise; leg_observer: a "
+        "translational observer in the base frame (gyro, accelerometer, leg velocity; no "
+        "attitude estimate enters) estimates gravity in the base, which replaces f_b; "
+        "kf_acceleration: the world specific force a_w - g_w from the fusion KF's velocity "
+        "(closes a loop through the XKF: not globally stable, kept for comparison)",
+    )
+    observer_bandwidth: float = Field(
+        2.0,
+        gt=0,
+        description="leg_observer: natural frequency of its error dynamics (damping 0.7), rad/s",
     )
     aiding_timeout_s: float = Field(
         0.1,
         gt=0,
-        description="acceleration aiding falls back to quasi-static after this long without a "
+        description="kf_acceleration: fall back to quasi-static after this long without a "
         "leg or camera velocity measurement, s",
     )
     r_mag_camera: float = Field(
@@ -331,11 +363,19 @@ class AttitudeConfig(StrictModel):
         gt=0,
         description="XKF variance of the self-referenced pseudo-magnetometer (camera off): ignore",
     )
-    reset_threshold: float = Field(
-        1e-3, description="reset the XKF to the NLO when the quaternion dot product drops below"
+    reset_angle_deg: float = Field(
+        2.0,
+        gt=0,
+        le=180,
+        description="reset the XKF to the NLO (state and covariance P0) when they differ by more "
+        "than this angle, deg (180: never); the result's warnings count the resets",
     )
     init_window_s: float = Field(
-        0.1, gt=0, description="initial roll/pitch from the mean accelerometer over this window, s"
+        0.5,
+        gt=0,
+        description="initial roll/pitch from the accelerometer over this window, s; when the "
+        "robot moves in it, the leg velocity's change removes the acceleration (and a warning "
+        "says so)",
     )
     gap_gyro_std: float = Field(
         0.3,

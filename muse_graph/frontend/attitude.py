@@ -55,6 +55,61 @@ def initial_attitude(f_b: ArrayLike) -> F64:
     return Ry @ Rx
 
 
+MOVING_SPEED = 0.05  # m/s: leg velocity spread in the window above which the robot moves
+MOVING_RATE = 0.1  # rad/s: gyro norm above which the robot moves
+
+
+def gravity_in_motion(t_s: F64, omega: F64, f_b: F64, v_b: F64, ok: NDArray[np.bool_]) -> F64:
+    """Specific force at rest −R_wb0^T g_w (3,) in the first base frame, m/s², from a window
+    in which the robot may move.
+
+    t_s: (M,) s; omega, f_b: (M, 3) gyro (rad/s) and specific force (m/s²) in base; v_b: (M, 3)
+    base velocity in base from the legs, m/s, valid where ok (M,). In the frame of the first
+    base pose, u = R_0k v_k obeys u̇ = R_0k f_k + γ_0 with γ_0 = R_wb0^T g_w constant, so
+    u(t) − ∫ R_0s f_s ds = u(0) + γ_0 t: γ_0 is the least-squares slope (no derivative of a
+    noisy velocity is taken, and the rotation within the window is the gyro's).
+    """
+    n = t_s.size
+    R = np.empty((n, 3, 3))
+    R[0] = np.eye(3)
+    for k in range(1, n):
+        R[k] = R[k - 1] @ exp_so3(0.5 * (omega[k - 1] + omega[k]) * (t_s[k] - t_s[k - 1]))
+    f0 = np.einsum("kij,kj->ki", R, f_b)
+    integral = np.zeros((n, 3))
+    integral[1:] = np.cumsum(0.5 * (f0[1:] + f0[:-1]) * np.diff(t_s)[:, None], axis=0)
+    w = np.einsum("kij,kj->ki", R, v_b) - integral
+    tt = t_s[ok] - t_s[ok].mean()
+    slope = (tt[:, None] * (w[ok] - w[ok].mean(axis=0))).sum(axis=0) / (tt @ tt)
+    return np.asarray(-slope, dtype=float)
+
+
+def robust_initial_attitude(
+    t_s: F64, omega: F64, f_b: F64, v_b: F64, ok: NDArray[np.bool_]
+) -> tuple[F64, str | None]:
+    """Initial R_wb (3, 3), yaw 0, over a window (M samples, arguments as in
+    :func:`gravity_in_motion`), and a warning when the robot moves in it.
+
+    At rest (leg velocity spread < MOVING_SPEED, gyro < MOVING_RATE): the mean accelerometer.
+    Moving with at least 3 leg samples: :func:`gravity_in_motion`. Moving without legs: the mean
+    accelerometer, with a warning that roll and pitch start off by the mean acceleration.
+    """
+    rate = float(np.linalg.norm(omega, axis=1).max())
+    spread = float(np.ptp(v_b[ok], axis=0).max()) if ok.sum() >= 2 else 0.0
+    if spread < MOVING_SPEED and rate < MOVING_RATE:
+        return initial_attitude(f_b), None
+    span = f"{t_s[-1] - t_s[0]:.2f} s"
+    if ok.sum() < 3 or np.ptp(t_s[ok]) <= 0:
+        return initial_attitude(f_b), (
+            f"log starts in motion without stance legs: initial roll/pitch from the mean "
+            f"accelerometer over {span} (off by the mean acceleration; the NLO converges)"
+        )
+    return initial_attitude(gravity_in_motion(t_s, omega, f_b, v_b, ok)), (
+        f"log starts in motion (leg speed spread {spread:.2f} m/s, rate up to {rate:.2f} "
+        f"rad/s): initial roll/pitch from the accelerometer minus the leg velocity's change over "
+        f"{span}"
+    )
+
+
 @njit(cache=True)
 def _unit(v):
     return v / math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
@@ -89,7 +144,7 @@ def nlo_innovation(R, f_b, m_b, m_n, use_m=True, f_n=None):
 
 
 @njit(cache=True)
-def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=None):
+def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=None, s_max=2.0):
     """One NLO step; returns (R_new (3, 3) on SO(3), b_new (3,) saturated to ±b_max per axis).
 
     R: (3, 3) R_wb; b: (3,) gyro bias, rad/s; omega: (3,) gyro in base over the step, rad/s;
@@ -100,6 +155,8 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=No
     R̂⁻ = R̂ Exp((ω − b̂) dt); R̂ ← proj_SO3(R̂⁻ + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), with J and
     σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous);
     dt k_P is capped at 1 so that a long step (an IMU gap) cannot overshoot.
+    s_max: the bias is only updated while |σ| ≤ s_max (σ ≈ sin of the attitude error for the
+    gravity pair), so a large transient does not wind the bias up (2: always updated).
     """
     # Propagate first, then correct with this step's measurements (both taken at the new stamp),
     # so an exact rotation is tracked without a one-step lag.
@@ -114,7 +171,8 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=No
     # larger gain would overshoot the correction instead of converging.
     g = min(dt * k_p, 1.0)
     R_new = project_so3(R_pred + g * J)
-    b_new = b - (g * k_i) * sigma
+    gain_i = g * k_i if dot3(sigma, sigma) <= s_max * s_max else 0.0
+    b_new = b - gain_i * sigma
     for i in range(3):
         # Saturate on both sides.
         b_new[i] = min(max(b_new[i], -b_max), b_max)

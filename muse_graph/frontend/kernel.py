@@ -46,6 +46,7 @@ class FilterParams(NamedTuple):
     k_p: float  # NLO gain, 1/s
     k_i: float  # NLO bias gain, 1/s
     b_max: float  # NLO bias bound per axis, rad/s
+    bias_gate: float  # NLO bias updated only while |σ| ≤ this (sin of the gate angle)
     q_att: float  # XKF attitude process density, rad²/s
     q_bias: float  # XKF bias process density, rad²/s³
     p0_att: float  # initial attitude variance, rad²
@@ -53,10 +54,12 @@ class FilterParams(NamedTuple):
     r_acc: float  # accelerometer direction variance per axis
     r_mag_camera: float  # heading variance of a fresh camera sample, rad²
     r_mag_self: float  # heading variance of a held or self-referenced pseudo-magnetometer, rad²
-    reset_threshold: float  # XKF reset to the NLO when q̄·q̂ falls below this
+    reset_cos: float  # XKF reset to the NLO when |q̄·q̂| (cos of half their angle) is below
     gap_gyro_std: float  # rotation-rate error across an unbridged gap, rad/√s
-    aid_on: bool  # acceleration-aided gravity reference (Grip et al. 2015)
-    aid_timeout_s: float  # quasi-static fallback after this long without a velocity, s
+    aid_mode: int  # gravity reference: AID_CONSTANT, AID_LEG_OBSERVER or AID_KF
+    aid_timeout_s: float  # AID_KF: quasi-static fallback after this long without a velocity, s
+    obs_kv: float  # leg observer velocity gain, 1/s
+    obs_kg: float  # leg observer gravity gain, 1/s²
     # [p, v] KF
     acc_density: float  # white-acceleration density, m/s²/√Hz
     cam_vel_var: float  # camera velocity variance per axis, m²/s²
@@ -72,7 +75,8 @@ class FilterParams(NamedTuple):
     v_slip: float  # foot speed entering slip, m/s
     v_slip_leave: float  # foot speed leaving slip, m/s (capped at v_slip)
     n_debounce: int  # samples above v_slip before a leg is flagged
-    slip_gain: float  # leg covariance factor when only slipping legs remain
+    slip_gain: float  # leg covariance factor when only slipping legs remain (inflate: any slip)
+    slip_inflate: bool  # keep slipping legs in the average, inflate R1 (the paper); else drop
 
 
 class SensorInputs(NamedTuple):
@@ -125,7 +129,8 @@ class KernelOutputs(NamedTuple):
     p, v: (N, 3) m, m/s; q: (N, 4) wxyz R_wb (XKF); b: (N, 3) XKF gyro bias in base, rad/s;
     cov_p, cov_v: (N, 3, 3) m², m²/s²; cov_att: (N, 3, 3) attitude error in base, rad²; slip:
     (N, L) bool; leg_v, leg_cov: (N, 3), (N, 3, 3) fused leg velocity in base and its
-    covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO.
+    covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO;
+    reset: (N,) the XKF was reset to the NLO at this step.
     """
 
     p: F64
@@ -141,6 +146,22 @@ class KernelOutputs(NamedTuple):
     step: F64
     nlo_q: F64
     nlo_b: F64
+    reset: BoolA
+
+
+AID_CONSTANT = 0  # f_b against (0, 0, g)
+AID_LEG_OBSERVER = 1  # gravity in the base from the leg-velocity translational observer
+AID_KF = 2  # world specific force from the fusion KF (loop through the XKF)
+
+
+class GravityObserver(NamedTuple):
+    """Translational observer in the base frame, updated in place: v (3,) base velocity in
+    base, m/s; g (3,) gravity R_wb^T g_w in base, m/s²; ok (1,) v has been initialised from a
+    leg measurement. No attitude estimate enters it (see :func:`observer_predict`)."""
+
+    v: F64
+    g: F64
+    ok: BoolA
 
 
 class Attitude(NamedTuple):
@@ -203,23 +224,37 @@ def _reset_att_cov(P_att, par):
 
 
 @njit(cache=True)
-def attitude_step(att, par, sens, cam, k, anchored, m_n, f_ref):
-    """NLO then XKF over step k ≥ 1; returns the new :class:`Attitude`.
+def attitude_step(att, par, sens, cam, k, anchored, m_n, f_ref, f_b):
+    """NLO then XKF over step k ≥ 1; returns the new :class:`Attitude` and whether the XKF
+    was reset to the NLO.
 
     anchored: the camera frame is anchored (its pseudo-magnetometer can be used); m_n: (3,)
-    world reference of the pseudo-magnetometer; f_ref: (3,) world specific force, the gravity
-    reference (a_w − g_w). Without a real camera sample the pseudo-magnetometer is
-    self-referenced (R̄^T m_n). The XKF is reset to the NLO when they diverge.
+    world reference of the pseudo-magnetometer; f_ref: (3,) world reference of f_b (a world
+    specific force); f_b: (3,) the base-frame vector compared with it (the accelerometer, or
+    minus the leg observer's gravity). Without a real camera sample the pseudo-magnetometer is
+    self-referenced (R̄^T m_n). The XKF is reset to the NLO when they differ by more than
+    ``reset_angle_deg``.
     """
     R_bar, q_bar, b_bar = att.R_bar, att.q_bar, att.b_bar
     h = sens.dt[k]
     w_mid = 0.5 * (sens.omega[k - 1] + sens.omega[k])
-    f_b = sens.f_b[k]
     cam_mag = anchored and cam.mag_ok[k]
     m_b = cam.mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
     if sens.imu_ok[k]:
         R_new, b_new = nlo_step(
-            R_bar, b_bar, w_mid, f_b, m_b, m_n, h, par.k_p, par.k_i, par.b_max, cam_mag, f_ref
+            R_bar,
+            b_bar,
+            w_mid,
+            f_b,
+            m_b,
+            m_n,
+            h,
+            par.k_p,
+            par.k_i,
+            par.b_max,
+            cam_mag,
+            f_ref,
+            par.bias_gate,
         )
     else:  # no accelerometer: propagate only
         R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
@@ -235,11 +270,43 @@ def attitude_step(att, par, sens, cam, k, anchored, m_n, f_ref):
         att.q_hat, att.b_hat, att.P_att, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
         z_f, z_m, m_n, True, par.r_acc, r_m, q_att, par.q_bias, sens.imu_ok[k], f_ref,
     )  # fmt: skip
-    if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < par.reset_threshold:
+    reset = abs(q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:])) < par.reset_cos
+    if reset:
         q_hat = q_new.copy()
         b_hat = b_new.copy()
         _reset_att_cov(P_att, par)
-    return Attitude(R_new, q_new, b_new, q_hat, b_hat, P_att)
+    return Attitude(R_new, q_new, b_new, q_hat, b_hat, P_att), reset
+
+
+@njit(cache=True)
+def observer_predict(obs, par, sens, k, b_bar):
+    """Leg observer prediction into step k ≥ 1 in the base frame, with ω = ω_meas − b̄ (the
+    NLO's bias, b_bar (3,) rad/s): v̇ = f_b − ω × v + g and ġ = −ω × g (gravity is constant in
+    the world). No attitude estimate enters. Returns −g (3,), m/s², the base vector the NLO
+    compares with −g_w."""
+    h = sens.dt[k]
+    w = 0.5 * (sens.omega[k - 1] + sens.omega[k]) - b_bar
+    if sens.imu_ok[k] and sens.imu_ok[k - 1] and h <= par.gap_s:
+        f_mid = 0.5 * (sens.f_b[k - 1] + sens.f_b[k])
+        obs.v[:] = obs.v + h * (f_mid - cross(w, obs.v) + obs.g)
+    else:
+        obs.ok[0] = False  # no accelerometer: the velocity restarts at the next leg sample
+    obs.g[:] = mv3(exp_so3(-w * h), obs.g)
+    return -obs.g
+
+
+@njit(cache=True)
+def observer_correct(obs, par, v_leg, h):
+    """Leg observer correction with the fused leg velocity v_leg (3,) in base, m/s, over a
+    step of h s (the first sample initialises v). Error dynamics in the rotating frame:
+    ė_v = e_g − k_v e_v, ė_g = −k_g e_v, exponentially stable for k_v, k_g > 0."""
+    if not obs.ok[0]:
+        obs.v[:] = v_leg
+        obs.ok[0] = True
+        return
+    e = v_leg - obs.v
+    obs.v[:] = obs.v + (h * par.obs_kv) * e
+    obs.g[:] = obs.g + (h * par.obs_kg) * e
 
 
 @njit(cache=True)
@@ -290,23 +357,28 @@ def legs_step(kf, legs, par, sens, out, k, R_hat, b_hat):
     update; writes ``out.slip``, ``out.leg_v``, ``out.leg_cov`` and returns the number of legs
     used.
 
-    A leg whose foot speed is above v_slip but not yet debounced is a suspect: flagged only
-    after n_debounce samples, but left out of the average already when clean legs remain, so a
-    starting slide does not pull the velocity the test itself relies on.
+    Drop mode: a leg whose foot speed is above v_slip but not yet debounced is a suspect:
+    flagged only after n_debounce samples, but left out of the average already when clean legs
+    remain, so a starting slide does not pull the velocity the test itself relies on. Inflate
+    mode (the paper): every stance leg is averaged, R1 × slip_gain while any of them slips.
     """
     v_pred = kf.x[3:6].copy()
     any_stance, any_good, any_clean = _slip_flags(legs, par, sens, out, k, R_hat, b_hat, v_pred)
+    any_slip = False
     for leg in range(legs.use.shape[0]):
         stance = sens.contact[k, leg]
-        if any_clean:
+        any_slip = any_slip or (stance and out.slip[k, leg])
+        if par.slip_inflate:
+            legs.use[leg] = stance
+        elif any_clean:
             legs.use[leg] = stance and not out.slip[k, leg] and legs.counters[leg] == 0
         elif any_good:
             legs.use[leg] = stance and not out.slip[k, leg]
         else:
             legs.use[leg] = stance
     gain = 1.0
-    if any_stance and not any_good:
-        gain = par.slip_gain  # only slipping legs remain: keep them, trust them less
+    if (par.slip_inflate and any_slip) or (any_stance and not any_good):
+        gain = par.slip_gain  # slipping legs in the average: keep them, trust them less
     v_b, cov_b, n_s = fuse_legs(legs.v_legs, sens.cov_legs[k], legs.use)
     cov_b *= gain
     out.leg_v[k] = v_b
@@ -348,7 +420,8 @@ def _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s):
     measurement for ``aid_timeout_s`` it falls back to quasi-static (a = 0). Returns the time
     since the last velocity measurement, s."""
     unaided_s = 0.0 if aided else unaided_s + dt[k]
-    if par.aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= par.aid_timeout_s:
+    fresh = unaided_s <= par.aid_timeout_s
+    if par.aid_mode == AID_KF and k > 0 and dt[k] > 0.0 and with_imu and fresh:
         for i in range(3):
             kf.a_w[i] = (kf.x[3 + i] - kf.v_prev[i]) / dt[k]
     else:
@@ -365,6 +438,10 @@ def _initial_state(par, sens, g_w):
     P_att = np.zeros((6, 6))
     _reset_att_cov(P_att, par)
     att = Attitude(R_bar, q_bar, np.zeros(3), q_bar.copy(), np.zeros(3), P_att)
+    # The observer's gravity starts from the first accelerometer sample, not from R0: it is
+    # an estimator of its own, and a wrong initial attitude must not enter it.
+    g0 = -sens.f_b[0] if sens.imu_ok[0] else mtv3(R_bar, g_w)
+    obs = GravityObserver(np.zeros(3), g0.copy(), np.zeros(1, dtype=np.bool_))
     P = np.zeros((6, 6))
     for i in range(3):
         P[i, i] = par.p0_pos
@@ -380,11 +457,11 @@ def _initial_state(par, sens, g_w):
         np.zeros(n_legs, dtype=np.bool_),
         np.empty((n_legs, 3)),
     )
-    return att, kf, legs
+    return att, kf, legs, obs
 
 
 @njit(cache=True)
-def _store(out, k, att, kf, t_start):
+def _store(out, k, att, kf, t_start, reset):
     x, P = kf.x, kf.P
     out.p[k] = x[0:3]
     out.v[k] = x[3:6]
@@ -395,6 +472,7 @@ def _store(out, k, att, kf, t_start):
     out.cov_att[k] = att.P_att[0:3, 0:3]
     out.nlo_q[k] = att.q_bar
     out.nlo_b[k] = att.b_bar
+    out.reset[k] = reset
     out.step[k] = (monotonic_ns() - t_start) * 1e-9
 
 
@@ -411,7 +489,7 @@ def run_filter(par, sens, cam, out):
     g_w[2] = -par.gravity
     x_o = np.zeros(3)
     x_o[0] = 1.0
-    att, kf, legs = _initial_state(par, sens, g_w)
+    att, kf, legs, obs = _initial_state(par, sens, g_w)
     anc = Anchor(-1, np.eye(3), np.zeros(3), x_o)
     unaided_s = 1e9
     dt = sens.dt
@@ -419,16 +497,22 @@ def run_filter(par, sens, cam, out):
         t_start = monotonic_ns()
         # The step has IMU samples at both ends and no gap between them.
         with_imu = k > 0 and sens.imu_ok[k] and sens.imu_ok[k - 1] and dt[k] <= par.gap_s
+        reset = False
         if k > 0:
             f_ref = kf.a_w - g_w  # world specific force: the attitude's gravity reference
-            att = attitude_step(att, par, sens, cam, k, anc.step >= 0, anc.m_n, f_ref)
+            f_b = sens.f_b[k]
+            if par.aid_mode == AID_LEG_OBSERVER:
+                f_b = observer_predict(obs, par, sens, k, att.b_bar)
+            att, reset = attitude_step(att, par, sens, cam, k, anc.step >= 0, anc.m_n, f_ref, f_b)
         R_hat = quat_to_rot(att.q_hat)
         predict_step(kf, par, sens, k, R_hat, g_w, with_imu)
         n_s = legs_step(kf, legs, par, sens, out, k, R_hat, att.b_hat)
+        if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
+            observer_correct(obs, par, out.leg_v[k], dt[k])
         anc = camera_step(kf, anc, par, cam, k, R_hat)
         aided = n_s > 0 or (cam.ok[k] and par.use_cam_vel)
         unaided_s = _aiding_step(kf, par, dt, k, with_imu, aided, unaided_s)
-        _store(out, k, att, kf, t_start)
+        _store(out, k, att, kf, t_start, reset)
     return anc.step
 
 
@@ -461,6 +545,7 @@ def run_kernel(par: FilterParams, sens: SensorInputs, cam: CameraInputs) -> Kern
         step=np.zeros(n),
         nlo_q=np.zeros((n, 4)),
         nlo_b=np.zeros((n, 3)),
+        reset=np.zeros(n, dtype=np.bool_),
     )
     run_filter(par, sens, cam, out)
     return out

@@ -26,7 +26,7 @@ F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 BoolA = NDArray[np.bool_]
 
-__all__ = ["CAMERA_OFF_WARNING", "FilterPipeline", "leg_warnings"]
+__all__ = ["CAMERA_OFF_WARNING", "FilterPipeline", "leg_warnings", "reset_warnings"]
 
 
 def _runs(mask: BoolA) -> list[tuple[int, int]]:
@@ -65,6 +65,20 @@ def leg_warnings(t: I64, contact: BoolA, slip: BoolA, cfg: FrontendConfig) -> li
                 f"x{cfg.slip.slip_covariance_gain:g} there"
             )
     return out
+
+
+def reset_warnings(t: I64, reset: BoolA, cfg: FrontendConfig) -> list[str]:
+    """A note counting the XKF's resets to the NLO (steps and separate episodes) and when
+    the first and last happened; t: (N,) step stamps, ns; reset: (N,) bool."""
+    if not reset.any():
+        return []
+    runs = _runs(reset)
+    ts = (t - t[0]) * 1e-9
+    return [
+        f"XKF reset to the NLO on {int(reset.sum())} step(s) in {len(runs)} episode(s) (more "
+        f"than {cfg.attitude.reset_angle_deg:g}° apart; first at {ts[runs[0][0]]:.2f} s, last "
+        f"at {ts[runs[-1][0]]:.2f} s)"
+    ]
 
 
 class FilterPipeline:
@@ -122,6 +136,7 @@ class FilterPipeline:
         t_start: ``time.perf_counter()`` when ``run`` started (for ``runtime_s``)."""
         contact = prep.sensors.contact
         warnings = [*prep.warnings, *leg_warnings(prep.t, contact, out.slip, self.config)]
+        warnings.extend(reset_warnings(prep.t, out.reset, self.config))
         runtime = time.perf_counter() - t_start
         return FilterResult(
             t_ns=prep.t.copy(),

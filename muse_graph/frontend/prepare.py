@@ -15,10 +15,18 @@ from numpy.typing import NDArray
 
 from muse_graph.config import FrontendConfig
 from muse_graph.errors import RecordingError
-from muse_graph.frontend.attitude import initial_attitude
+from muse_graph.frontend.attitude import initial_attitude, robust_initial_attitude
 from muse_graph.frontend.camera import map_camera, no_camera
 from muse_graph.frontend.contact import hysteresis, resolve_mode
-from muse_graph.frontend.kernel import CameraInputs, FilterParams, SensorInputs, contiguous
+from muse_graph.frontend.kernel import (
+    AID_CONSTANT,
+    AID_KF,
+    AID_LEG_OBSERVER,
+    CameraInputs,
+    FilterParams,
+    SensorInputs,
+    contiguous,
+)
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
     leg_covariances,
@@ -52,6 +60,9 @@ class Prepared:
     warnings: list[str]
 
 
+_AID_MODES = {"constant": AID_CONSTANT, "leg_observer": AID_LEG_OBSERVER, "kf_acceleration": AID_KF}
+
+
 def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> FilterParams:
     """The kernel's scalar settings from the front-end config, |g| (m/s²) and the camera use."""
     a, fu, s = cfg.attitude, cfg.fusion, cfg.slip
@@ -60,6 +71,7 @@ def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> Filt
         k_p=float(a.k_p),
         k_i=float(a.k_i),
         b_max=float(a.bias_bound),
+        bias_gate=float(np.sin(np.radians(a.bias_gate_deg))) if a.bias_gate_deg < 90 else 2.0,
         q_att=float(a.q_att),
         q_bias=float(a.q_bias),
         p0_att=float(a.p0_att),
@@ -67,10 +79,12 @@ def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> Filt
         r_acc=float(a.r_acc),
         r_mag_camera=float(a.r_mag_camera),
         r_mag_self=float(a.r_mag_self),
-        reset_threshold=float(a.reset_threshold),
+        reset_cos=float(np.cos(np.radians(a.reset_angle_deg) / 2.0)),
         gap_gyro_std=float(a.gap_gyro_std),
-        aid_on=bool(a.acceleration_aided),
+        aid_mode=_AID_MODES[a.gravity_reference],
         aid_timeout_s=float(a.aiding_timeout_s),
+        obs_kv=float(2.0 * 0.7 * a.observer_bandwidth),
+        obs_kg=float(a.observer_bandwidth**2),
         acc_density=float(fu.acc_noise_density),
         cam_vel_var=float(fu.camera_velocity_std**2),
         cam_pos_var=float(fu.camera_position_std**2),
@@ -85,6 +99,7 @@ def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> Filt
         v_slip_leave=float(s.v_slip_leave),
         n_debounce=int(s.n_debounce),
         slip_gain=float(s.slip_covariance_gain),
+        slip_inflate=s.mode == "inflate",
     )
 
 
@@ -306,6 +321,32 @@ def camera_inputs(
     return cam
 
 
+def initial_rotation(
+    t: I64,
+    imu_ok: BoolA,
+    omega: F64,
+    f_b: F64,
+    v_legs: F64,
+    contact: BoolA,
+    cfg: FrontendConfig,
+    warnings: list[str],
+) -> F64:
+    """R_wb (3, 3) at the first step from the first ``init_window_s`` (robust to motion, see
+    :func:`~muse_graph.frontend.attitude.robust_initial_attitude`); v_legs: (N, L, 3) per-leg
+    base velocities, contact (N, L)."""
+    n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
+    sel = np.flatnonzero(imu_ok[:n_init])
+    if sel.size < 2:
+        return initial_attitude(f_b[:n_init])
+    c = contact[sel]
+    n_st = c.sum(axis=1)
+    v_b = (v_legs[sel] * c[..., None]).sum(axis=1) / np.maximum(n_st, 1)[:, None]
+    R0, note = robust_initial_attitude((t[sel] - t[0]) * 1e-9, omega[sel], f_b[sel], v_b, n_st > 0)
+    if note is not None:
+        warnings.append(note)
+    return R0
+
+
 def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     """The kernel's inputs for a whole recording (see the module docstring)."""
     warnings: list[str] = []
@@ -326,8 +367,7 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     legs = tuple(robot.legs)
     contact, cone = contact_inputs(rec, robot, cfg, legs, t, q_all, v_all, dt, warnings)
     p_feet, v_legs, cov_legs = leg_inputs(robot, cfg, q_all, v_all, omega)
-    n_init = max(1, int(np.searchsorted(t, t[0] + int(cfg.attitude.init_window_s * 1e9))))
-    R0 = initial_attitude(f_b[:n_init])
+    R0 = initial_rotation(t, imu_ok, omega, f_b, v_legs, contact, cfg, warnings)
     camera = camera_inputs(rec, robot, cfg, t, R0, use_camera, warnings)
     sensors = SensorInputs(
         dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, contact, cone, R0

@@ -97,6 +97,9 @@ def test_static_attitude_bias_and_nees(sim, robot) -> None:
         "r_mag_camera": cam_rot**2,
         "p0_bias": 0.005**2 / 3,  # the simulator's initial gyro-bias norm spread on 3 axes
     }
+    # The noise values above describe the raw accelerometer: the constant gravity reference
+    # compares it directly (the leg observer's gravity is a low-passed, correlated signal).
+    attitude["gravity_reference"] = "constant"
     res = FilterPipeline(robot, FrontendConfig(attitude=attitude)).run(rec)
     R_gt = quat_to_rot(rec.groundtruth.quat)
     R_e = quat_to_rot(res.quat)

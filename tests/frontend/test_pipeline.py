@@ -142,20 +142,21 @@ def test_suspect_leg_is_left_out_before_the_slip_flag(robot, rec) -> None:
 def test_acceleration_aiding_removes_the_tilt_error_of_sustained_accelerations(
     robot, sim, camera
 ) -> None:
-    """Noise-off flat trot (it speeds up from standing and turns): the quasi-static gravity
+    """Noise-off flat trot (it speeds up from standing and turns): the constant gravity
     reference tilts the estimate by about atan(|a_lf| / g) under sustained accelerations (the
-    start alone: 0.5 m/s in ~1 s, over 1°); with the KF's acceleration in the reference the
-    tilt follows the truth, whose only error left is the model's."""
+    start alone: 0.5 m/s in ~1 s, over 1°); with gravity from the leg observer, or the KF's
+    acceleration in the reference, the tilt follows the truth."""
     from muse_graph.geometry import rot_to_rotvec
 
     rec = sim("flat_trot", duration=15.0, noise=False)
     g = rec.groundtruth
     tilt = {}
-    for aid in (True, False):
-        cfg = FrontendConfig(camera=camera, attitude={"acceleration_aided": aid})
+    for ref in ("constant", "leg_observer", "kf_acceleration"):
+        cfg = FrontendConfig(camera=camera, attitude={"gravity_reference": ref})
         fr = FilterPipeline(robot, cfg).run(rec)
         j = np.clip(np.searchsorted(g.t_ns, fr.t_ns), 0, len(g.t_ns) - 1)
         E = quat_to_rot(fr.quat) @ np.swapaxes(quat_to_rot(g.quat[j]), 1, 2)
-        tilt[aid] = float(np.degrees(np.linalg.norm(rot_to_rotvec(E)[:, :2], axis=1)).max())
-    assert tilt[False] > 0.5, f"quasi-static tilt error {tilt[False]:.3f}° (expected > 0.5°)"
-    assert tilt[True] < 0.05, f"aided tilt error {tilt[True]:.3f}° >= 0.05° on exact sensors"
+        tilt[ref] = float(np.degrees(np.linalg.norm(rot_to_rotvec(E)[:, :2], axis=1)).max())
+    assert tilt["constant"] > 0.5, f"constant-reference tilt {tilt['constant']:.3f}° <= 0.5°"
+    assert tilt["kf_acceleration"] < 0.05, f"KF-aided tilt {tilt['kf_acceleration']:.3f}° >= 0.05°"
+    assert tilt["leg_observer"] < 0.1, f"leg-observer tilt {tilt['leg_observer']:.3f}° >= 0.1°"

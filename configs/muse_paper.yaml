@@ -1,0 +1,17 @@
+# The MUSE paper's front end (issue 17; equations in docs/frontend.md §10): the nonlinear
+# observer with a constant gravity reference (f_b = R^T f_n, gait accelerations are noise), the
+# camera pseudo-magnetometer, the XKF linearised about the NLO, and the KF with
+# z = [leg velocity, camera velocity, camera position], R = diag(R1, R2, R3), whose R1 is
+# increased while a stance leg slips, every stance leg kept in the leg average.
+# Only the keys where the default differs from the paper are listed; each is a named option.
+# Use with any dataset: muse-graph run configs/muse_paper.yaml --set dataset.simulate.scenario=...
+dataset:
+  simulate:
+    scenario: stairs_crawl
+    seed: 0
+frontend:
+  attitude:
+    gravity_reference: constant  # default: leg_observer
+  slip:
+    mode: inflate  # default: drop
+estimators: [camera, filter]

@@ -1,0 +1,99 @@
+"""Issue 17: the attitude converges from any start (camera off, simulated trot, dev seeds).
+
+The initial attitude error is injected into the kernel's R0 after ``prepare``; the error is the
+tilt, the angle between the estimated and the true gravity direction in the base (yaw is
+unobservable without the camera).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from muse_graph.config import FrontendConfig
+from muse_graph.frontend import FilterPipeline
+from muse_graph.frontend.kernel import run_kernel
+from muse_graph.frontend.pipeline import reset_warnings
+from muse_graph.frontend.prepare import prepare
+from muse_graph.geometry import quat_to_rot, rotvec_to_rot
+from muse_graph.robot import load_robot
+
+E_Z = np.array([0.0, 0.0, 1.0])
+TILT_40 = rotvec_to_rot(np.radians(40.0) * np.array([1.0, 1.0, 0.0]) / np.sqrt(2.0))
+
+
+@pytest.fixture(scope="module")
+def robot():
+    return load_robot("aliengo")
+
+
+def tilt_deg(q_est: np.ndarray, q_true: np.ndarray) -> np.ndarray:
+    """(N,) angle between the base-frame gravity directions of two (N, 4) attitudes, deg."""
+    a = np.einsum("nji,j->ni", quat_to_rot(q_est), E_Z)
+    b = np.einsum("nji,j->ni", quat_to_rot(q_true), E_Z)
+    return np.degrees(np.arccos(np.clip((a * b).sum(axis=1), -1.0, 1.0)))
+
+
+def run_tilted(rec, robot, cfg: FrontendConfig, R_err: np.ndarray):
+    """Kernel outputs with R0 replaced by R_err R0, step times (s) and true attitude (N, 4)."""
+    prep = prepare(rec, robot, cfg)
+    sens = prep.sensors._replace(R0=np.ascontiguousarray(R_err @ prep.sensors.R0))
+    out = run_kernel(prep.params, sens, prep.camera)
+    gt = rec.groundtruth
+    idx = np.clip(np.searchsorted(gt.t_ns, prep.t), 0, len(gt.t_ns) - 1)
+    return out, (prep.t - prep.t[0]) * 1e-9, gt.quat[idx], prep.t
+
+
+def rms(e: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(e**2)))
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_converges_from_40_degrees_of_tilt(sim, robot, seed) -> None:
+    rec = sim("flat_trot", duration=12.0, seed=seed)
+    cfg = FrontendConfig(camera=False)
+    out, ts, q_true, t_ns = run_tilted(rec, robot, cfg, TILT_40)
+    start = tilt_deg(out.nlo_q[:1], q_true[:1])[0]
+    assert start > 39.0, f"seed {seed}: the injected tilt error is {start:.1f}°, not 40°"
+    w = (ts >= 2.0) & (ts <= 10.0)
+    nlo = rms(tilt_deg(out.nlo_q, q_true)[w])
+    xkf = rms(tilt_deg(out.q, q_true)[w])
+    assert nlo < 1.0, f"seed {seed}: NLO roll/pitch RMS {nlo:.2f}° over 2-10 s >= 1°"
+    assert xkf < 1.0, f"seed {seed}: XKF roll/pitch RMS {xkf:.2f}° over 2-10 s >= 1°"
+    notes = reset_warnings(t_ns, out.reset, cfg)
+    assert out.reset[: int(ts.size * 0.1)].any() and len(notes) == 1, (
+        f"seed {seed}: a 40° start must reset the XKF to the NLO and say so, got {notes}"
+    )
+
+
+def test_xkf_at_least_as_accurate_as_nlo_after_convergence(sim, robot) -> None:
+    rec = sim("flat_trot", duration=60.0, seed=0)
+    out, ts, q_true, _ = run_tilted(rec, robot, FrontendConfig(camera=False), TILT_40)
+    late = ts >= ts[-1] / 2
+    nlo = rms(tilt_deg(out.nlo_q, q_true)[late])
+    xkf = rms(tilt_deg(out.q, q_true)[late])
+    assert xkf <= nlo, f"XKF tilt RMS {xkf:.3f}° > NLO {nlo:.3f}° over the last 30 s of 60"
+
+
+def test_log_starting_mid_trot(sim, robot) -> None:
+    # No initial rest: the trot starts at t = 0 and reaches its speed within 0.2 s.
+    rec = sim("flat_trot", duration=12.0, seed=3, stand_time=0.0, ramp_time=0.2)
+    res = FilterPipeline(robot, FrontendConfig(camera=False)).run(rec)
+    assert any("starts in motion" in w for w in res.warnings), (
+        f"no warning about the moving start in {res.warnings}"
+    )
+    gt = rec.groundtruth
+    idx = np.clip(np.searchsorted(gt.t_ns, res.t_ns), 0, len(gt.t_ns) - 1)
+    ts = (res.t_ns - res.t_ns[0]) * 1e-9
+    e = tilt_deg(res.quat, gt.quat[idx])
+    assert rms(e[ts >= 2.0]) < 1.5, f"tilt RMS {rms(e[ts >= 2.0]):.2f}° after 2 s >= 1.5°"
+    assert e[0] < 2.0, f"initial tilt error {e[0]:.2f}° of a moving start >= 2°"
+
+
+def test_reset_warning_counts_episodes() -> None:
+    t = np.arange(10, dtype=np.int64) * 100_000_000  # 0.1-s steps
+    reset = np.array([0, 1, 1, 0, 0, 1, 0, 0, 0, 0], dtype=bool)
+    (note,) = reset_warnings(t, reset, FrontendConfig())
+    assert "3 step(s) in 2 episode(s)" in note, note
+    assert "first at 0.10 s" in note and "last at 0.50 s" in note, note
+    assert reset_warnings(t, np.zeros(10, bool), FrontendConfig()) == [], "warning without reset"
