@@ -14,4 +14,7 @@ frontend:
     gravity_reference: constant  # default: leg_observer
   slip:
     mode: inflate  # default: drop
+  fusion:
+    camera_position_drift: 0.0  # R3 white, as in the paper; default 0.01 m/m (consider state)
+    camera_climb_drift: 0.0  # default 0.05 m/m
 estimators: [camera, filter]

@@ -405,14 +405,14 @@ class FusionConfig(StrictModel):
         description="camera position white noise R3, per axis, m",
     )
     camera_position_drift: float = Field(
-        0.0,
+        0.01,
         ge=0,
         description="camera position drift std per metre walked horizontally since the anchor, "
         "on world x and y (VIO drifts ~1% of the distance): a correlated error of z3 carried as "
         "a consider state (Schmidt), so samples sharing it are not averaged, m/m",
     )
     camera_climb_drift: float = Field(
-        0.0,
+        0.05,
         ge=0,
         description="camera position drift std per metre climbed or descended since the "
         "anchor, on world z (a consider state like camera_position_drift), m/m",

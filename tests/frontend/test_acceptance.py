@@ -36,7 +36,10 @@ def run(robot, rec, key, **cfg) -> FilterResult:
 @pytest.mark.parametrize("scenario", SCENARIOS)
 def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
     rec = sim(scenario, duration=60.0, noise=False)
-    res = run(robot, rec, (scenario, 60.0, False))
+    # A noise-off camera does not drift: the filter's drift model is set to match (with the
+    # default 1%/m it trusts the exact camera less and the legs slipping on rocks more).
+    no_drift = {"camera_position_drift": 0.0, "camera_climb_drift": 0.0}
+    res = run(robot, rec, (scenario, 60.0, False), fusion=no_drift)
     # The filter's world is its own initial pose: SE3-align as the evaluation does; a static
     # robot's positions coincide (SE3 undetermined), so there the first poses are aligned.
     align = "origin" if scenario == "static" else "se3"

@@ -1,0 +1,55 @@
+"""Issue 17: configs/muse_paper.yaml runs the paper's method (docs/frontend.md §10)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from muse_graph.config import FrontendConfig, load_config
+from muse_graph.frontend import FilterPipeline
+from muse_graph.metrics import Trajectory, ate
+from muse_graph.robot import load_robot
+
+PAPER = Path(__file__).resolve().parents[2] / "configs" / "muse_paper.yaml"
+
+
+def paper_frontend(**changes) -> FrontendConfig:
+    """The paper config's front end with top-level keys or whole sub-sections merged in."""
+    data = load_config(PAPER).frontend.model_dump()
+    for key, value in changes.items():
+        data[key] = {**data[key], **value} if isinstance(value, dict) else value
+    return FrontendConfig(**data)
+
+
+def test_paper_config_sets_the_paper_options() -> None:
+    cfg = paper_frontend()
+    assert cfg.attitude.gravity_reference == "constant", "paper NLO: constant gravity reference"
+    assert cfg.slip.mode == "inflate", "paper slip: inflate R1, keep the slipping legs"
+    assert cfg.fusion.camera_position_drift == 0 and cfg.fusion.camera_climb_drift == 0, (
+        "paper R3 is white: no consider drift"
+    )
+    assert cfg.camera and cfg.fusion.camera_velocity and cfg.fusion.camera_position, (
+        "paper KF: z = [leg velocity, camera velocity, camera position]"
+    )
+
+
+def test_inflate_mode_keeps_slipping_legs_with_a_larger_r1(sim) -> None:
+    rec = sim("rocks_slippery_trot", duration=30.0)
+    robot = load_robot("aliengo")
+    res = FilterPipeline(robot, paper_frontend(camera=False)).run(rec)
+    slip_step = (res.slip & res.contact).any(axis=1)
+    assert slip_step.sum() > 100, "the slippery scenario must give slip steps"
+    tr = np.trace(res.leg_velocity_cov_b, axis1=1, axis2=2)
+    clean = ~slip_step & res.contact.any(axis=1)
+    gain = FrontendConfig().slip.slip_covariance_gain
+    # Same legs, same per-leg covariances up to the gait: a slip step's R1 is the gain larger.
+    assert np.median(tr[slip_step]) > 0.1 * gain * np.median(tr[clean]), (
+        "inflate mode: R1 not inflated on slip steps"
+    )
+    assert np.isfinite(res.leg_velocity_b[slip_step]).all(), "slip steps lost their leg odometry"
+    off = FilterPipeline(robot, paper_frontend(camera=False, slip={"enabled": False})).run(rec)
+    gt = Trajectory.from_groundtruth(rec)
+    on_ate = float(ate(gt, res.to_trajectory(), align="se3").stats["rmse"])
+    off_ate = float(ate(gt, off.to_trajectory(), align="se3").stats["rmse"])
+    assert on_ate <= 0.7 * off_ate, f"paper slip-on ATE {on_ate:.3f} m > 0.7 x off {off_ate:.3f}"
