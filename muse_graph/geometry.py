@@ -139,7 +139,13 @@ def level_attitude(t_ns: ArrayLike, f_b: ArrayLike, window_s: float) -> F64:
     """
     t = np.asarray(t_ns, dtype=np.int64)
     n = max(1, int(np.searchsorted(t, t[0] + int(window_s * 1e9))))
-    f = np.asarray(f_b, dtype=float).reshape(-1, 3)[:n].mean(axis=0)
+    return level_from_specific_force(np.asarray(f_b, dtype=float).reshape(-1, 3)[:n].mean(axis=0))
+
+
+def level_from_specific_force(f_b: ArrayLike) -> F64:
+    """R_wb (3, 3) with yaw 0 whose roll and pitch make gravity explain one specific-force
+    vector f_b (3,) in the base frame, m/s² (at rest R_wb^T (0, 0, g)): R_y(pitch) R_x(roll)."""
+    f = np.asarray(f_b, dtype=float).reshape(3)
     roll = math.atan2(f[1], f[2])
     pitch = math.atan2(-f[0], math.hypot(f[1], f[2]))
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)

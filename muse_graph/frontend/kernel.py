@@ -47,6 +47,7 @@ class FilterParams(NamedTuple):
     k_p: float  # NLO gain, 1/s
     k_i: float  # NLO bias gain, 1/s
     b_max: float  # NLO bias bound per axis, rad/s
+    bias_gate: float  # NLO bias updated only while |σ| ≤ this (sin of the gate angle)
     q_att: float  # XKF attitude process density, rad²/s
     q_bias: float  # XKF bias process density, rad²/s³
     p0_att: float  # initial attitude variance, rad²
@@ -54,10 +55,12 @@ class FilterParams(NamedTuple):
     r_acc: float  # accelerometer direction variance per axis
     r_mag_camera: float  # heading variance of a fresh camera sample, rad²
     r_mag_self: float  # heading variance of a held or self-referenced pseudo-magnetometer, rad²
-    reset_threshold: float  # XKF reset to the NLO when q̄·q̂ falls below this
+    reset_cos: float  # XKF reset to the NLO when |q̄·q̂| (cos of half their angle) is below
     gap_gyro_std: float  # rotation-rate error across an unbridged gap, rad/√s
-    aid_on: bool  # acceleration-aided gravity reference (Grip et al. 2015)
-    aid_timeout_s: float  # quasi-static fallback after this long without a velocity, s
+    aid_mode: int  # gravity reference: AID_CONSTANT, AID_LEG_OBSERVER or AID_KF
+    aid_timeout_s: float  # AID_KF: quasi-static fallback after this long without a velocity, s
+    obs_kv: float  # leg observer velocity gain, 1/s
+    obs_kg: float  # leg observer gravity gain, 1/s²
     # [p, v] KF
     acc_density: float  # white-acceleration density, m/s²/√Hz
     cam_vel_var: float  # camera velocity variance per axis, m²/s²
@@ -73,7 +76,8 @@ class FilterParams(NamedTuple):
     v_slip: float  # foot speed entering slip, m/s
     v_slip_leave: float  # foot speed leaving slip, m/s (capped at v_slip)
     n_debounce: int  # samples above v_slip before a leg is flagged
-    slip_gain: float  # leg covariance factor when only slipping legs remain
+    slip_gain: float  # leg covariance factor when only slipping legs remain (inflate: any slip)
+    slip_inflate: bool  # keep slipping legs in the average, inflate R1 (the paper); else drop
 
 
 class SensorInputs(NamedTuple):
@@ -126,7 +130,8 @@ class KernelOutputs(NamedTuple):
     p, v: (N, 3) m, m/s; q: (N, 4) wxyz R_wb (XKF); b: (N, 3) XKF gyro bias in base, rad/s;
     cov_p, cov_v: (N, 3, 3) m², m²/s²; cov_att: (N, 3, 3) attitude error in base, rad²; slip:
     (N, L) bool; leg_v, leg_cov: (N, 3), (N, 3, 3) fused leg velocity in base and its
-    covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO.
+    covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO;
+    reset: (N,) the XKF was reset to the NLO at this step.
     """
 
     p: F64
@@ -142,6 +147,12 @@ class KernelOutputs(NamedTuple):
     step: F64
     nlo_q: F64
     nlo_b: F64
+    reset: BoolA
+
+
+AID_CONSTANT = 0  # f_b against (0, 0, g)
+AID_LEG_OBSERVER = 1  # gravity in the base from the leg-velocity translational observer
+AID_KF = 2  # world specific force from the fusion KF (loop through the XKF)
 
 
 class Attitude(NamedTuple):
@@ -223,12 +234,25 @@ def attitude_step(
     attitude process density, rad²/s; m_b: (3,) pseudo-magnetometer in base (the camera's, or
     self-referenced R̄^T m_n without it); cam_mag: m_b is the camera's; fresh: a new camera
     sample; m_n: (3,) its world reference; f_ref: (3,) world specific force, the gravity
-    reference (a_w − g_w); R_bar ... P_att0: the state before the step. The XKF is reset to
-    the NLO when they diverge.
+    reference of f_b (f_b: the accelerometer, or minus the leg observer's gravity); R_bar ...
+    P_att0: the state before the step. The XKF is reset to the NLO when they differ by more
+    than ``reset_angle_deg``; the last value returned says whether it was.
     """
     if imu_ok:
         R_new, b_new = nlo_step(
-            R_bar, b_bar, w_mid, f_b, m_b, m_n, h, par.k_p, par.k_i, par.b_max, cam_mag, f_ref
+            R_bar,
+            b_bar,
+            w_mid,
+            f_b,
+            m_b,
+            m_n,
+            h,
+            par.k_p,
+            par.k_i,
+            par.b_max,
+            cam_mag,
+            f_ref,
+            par.bias_gate,
         )
     else:  # no accelerometer: propagate only
         R_new, b_new = mm3(R_bar, exp_so3((w_mid - b_bar) * h)), b_bar.copy()
@@ -243,11 +267,44 @@ def attitude_step(
         q_hat0, b_hat0, P_att0, R_bar, b_bar, R_new, q_new, b_new, w_mid, h,
         z_f, z_m, m_n, True, par.r_acc, r_m, q_att, par.q_bias, imu_ok, f_ref,
     )  # fmt: skip
-    if q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:]) < par.reset_threshold:
+    reset = abs(q_new[0] * q_hat[0] + dot3(q_new[1:], q_hat[1:])) < par.reset_cos
+    if reset:
         q_hat = q_new.copy()
         b_hat = b_new.copy()
         _reset_att_cov(P_att, par)
-    return R_new, q_new, b_new, q_hat, b_hat, P_att
+    return R_new, q_new, b_new, q_hat, b_hat, P_att, reset
+
+
+@njit(cache=True, inline="always")
+def observer_predict(par, k, dt, omega, f_b, imu_ok, b_bar, obs_v, obs_g, obs_ok):
+    """Leg observer prediction into step k ≥ 1 in the base frame, with ω = ω_meas − b̄ (the
+    NLO's bias b_bar (3,), rad/s): v̇ = f_b − ω × v + g and ġ = −ω × g (gravity is constant in
+    the world). No attitude estimate enters. obs_v (3,) base velocity in base, m/s, obs_g (3,)
+    gravity R_wb^T g_w in base, m/s², obs_ok (1,) v initialised: updated in place. Returns −g
+    (3,), m/s², the base vector the NLO compares with −g_w."""
+    h = dt[k]
+    w = 0.5 * (omega[k - 1] + omega[k]) - b_bar
+    if imu_ok[k] and imu_ok[k - 1] and h <= par.gap_s:
+        f_mid = 0.5 * (f_b[k - 1] + f_b[k])
+        obs_v[:] = obs_v + h * (f_mid - cross(w, obs_v) + obs_g)
+    else:
+        obs_ok[0] = False  # no accelerometer: the velocity restarts at the next leg sample
+    obs_g[:] = mv3(exp_so3(-w * h), obs_g)
+    return -obs_g
+
+
+@njit(cache=True, inline="always")
+def observer_correct(par, h, v_leg, obs_v, obs_g, obs_ok):
+    """Leg observer correction with the fused leg velocity v_leg (3,) in base, m/s, over a
+    step of h s (the first sample initialises v). Error dynamics in the rotating frame:
+    ė_v = e_g − k_v e_v, ė_g = −k_g e_v, exponentially stable for k_v, k_g > 0."""
+    if not obs_ok[0]:
+        obs_v[:] = v_leg
+        obs_ok[0] = True
+        return
+    e = v_leg - obs_v
+    obs_v[:] = obs_v + (h * par.obs_kv) * e
+    obs_g[:] = obs_g + (h * par.obs_kg) * e
 
 
 @njit(cache=True, inline="always")
@@ -275,9 +332,10 @@ def legs_step(
     number of legs used. v_pre ... cov_legs: as in :class:`SensorInputs`; counters ... v_legs:
     the debouncers and scratch, as in :class:`Legs`; x, P, C: as in :class:`Fusion`.
 
-    A leg whose foot speed is above v_slip but not yet debounced is a suspect: flagged only
-    after n_debounce samples, but left out of the average already when clean legs remain, so a
-    starting slide does not pull the velocity the test itself relies on.
+    Drop mode: a leg whose foot speed is above v_slip but not yet debounced is a suspect:
+    flagged only after n_debounce samples, but left out of the average already when clean legs
+    remain, so a starting slide does not pull the velocity the test itself relies on. Inflate
+    mode (the paper): every stance leg is averaged, R1 × slip_gain while any of them slips.
     """
     v_pred = x[3:6].copy()
     test = par.slip_on and k > 0
@@ -302,16 +360,20 @@ def legs_step(
         any_stance = any_stance or stance
         any_good = any_good or (stance and not s)
         any_clean = any_clean or (stance and not s and counters[leg] == 0)
+    any_slip = False
     for leg in range(use.shape[0]):
-        if any_clean:
+        any_slip = any_slip or (contact[k, leg] and slip[k, leg])
+        if par.slip_inflate:
+            use[leg] = contact[k, leg]
+        elif any_clean:
             use[leg] = contact[k, leg] and not slip[k, leg] and counters[leg] == 0
         elif any_good:
             use[leg] = contact[k, leg] and not slip[k, leg]
         else:
             use[leg] = contact[k, leg]
     gain = 1.0
-    if any_stance and not any_good:
-        gain = par.slip_gain  # only slipping legs remain: keep them, trust them less
+    if (par.slip_inflate and any_slip) or (any_stance and not any_good):
+        gain = par.slip_gain  # slipping legs in the average: keep them, trust them less
     v_b, cov_b, n_s = fuse_legs(v_legs, cov_legs[k], use)
     cov_b *= gain
     leg_v[k] = v_b
@@ -393,6 +455,11 @@ def run_filter(par, sens, cam, out):
     g_w = np.zeros(3)
     g_w[2] = -par.gravity
     att, kf, legs, anc = _initial_state(par, sens, g_w)
+    # The leg observer's state; its gravity starts from the first accelerometer sample, not
+    # from R0: it is an estimator of its own, and a wrong initial attitude must not enter it.
+    obs_v = np.zeros(3)
+    obs_g = -sens.f_b[0] if sens.imu_ok[0] else mtv3(att.R_bar, g_w)
+    obs_ok = np.zeros(1, dtype=np.bool_)
     # Every field is unpacked once, here (see the note above attitude_step); the state arrays
     # are updated in place.
     dt, imu_ok, omega, f_b, q_extra = sens.dt, sens.imu_ok, sens.omega, sens.f_b, sens.q_att_extra
@@ -408,17 +475,23 @@ def run_filter(par, sens, cam, out):
         out.p, out.q, out.v, out.b, out.cov_p, out.cov_v, out.cov_att
     )  # fmt: skip
     slip, leg_v, leg_cov, step_s = out.slip, out.leg_v, out.leg_cov, out.step
-    out_nlo_q, out_nlo_b = out.nlo_q, out.nlo_b
+    out_nlo_q, out_nlo_b, out_reset = out.nlo_q, out.nlo_b, out.reset
     unaided_s = 1e9
     for k in range(n):
         t_start = monotonic_ns()
         # The step has IMU samples at both ends and no gap between them.
         with_imu = k > 0 and imu_ok[k] and imu_ok[k - 1] and dt[k] <= par.gap_s
+        reset = False
         if k > 0:
             cam_mag = anchor[0] >= 0 and mag_ok[k]
             m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
-            R_bar, q_bar, b_bar, q_hat, b_hat, P_att = attitude_step(
-                par, dt[k], 0.5 * (omega[k - 1] + omega[k]), f_b[k], imu_ok[k], q_extra[k], m_b,
+            f_att = f_b[k]
+            if par.aid_mode == AID_LEG_OBSERVER:
+                f_att = observer_predict(
+                    par, k, dt, omega, f_b, imu_ok, b_bar, obs_v, obs_g, obs_ok
+                )
+            R_bar, q_bar, b_bar, q_hat, b_hat, P_att, reset = attitude_step(
+                par, dt[k], 0.5 * (omega[k - 1] + omega[k]), f_att, imu_ok[k], q_extra[k], m_b,
                 cam_mag, cam_mag and cam_ok[k], m_n, a_w - g_w,  # f_ref: the world specific force
                 R_bar, q_bar, b_bar, q_hat, b_hat, P_att,
             )  # fmt: skip
@@ -428,17 +501,20 @@ def run_filter(par, sens, cam, out):
             par, k, v_pre, p_feet, contact, cone, cov_legs, R_hat, b_hat,
             counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
         )  # fmt: skip
+        if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
+            observer_correct(par, dt[k], leg_v[k], obs_v, obs_g, obs_ok)
         if cam_ok[k]:
             camera_step(
                 par, k, cam_R, cam_p, cam_v, drift, R_hat, x, P, C, Pee, cam_pos_cov,
                 cam_vel_cov, anchor, R_wo, p_wo, m_n,
             )  # fmt: skip
-        # Acceleration aiding (Grip et al. 2015): the velocity-corrected KF's acceleration makes
+        # gravity_reference kf_acceleration only: the velocity-corrected KF's acceleration makes
         # the gravity reference of the next attitude step a world specific force. Without a
         # velocity measurement for aid_timeout_s it falls back to quasi-static (a = 0).
         aided = n_s > 0 or (cam_ok[k] and par.use_cam_vel)
         unaided_s = 0.0 if aided else unaided_s + dt[k]
-        if par.aid_on and k > 0 and dt[k] > 0.0 and with_imu and unaided_s <= par.aid_timeout_s:
+        fresh = unaided_s <= par.aid_timeout_s
+        if par.aid_mode == AID_KF and k > 0 and dt[k] > 0.0 and with_imu and fresh:
             for i in range(3):
                 a_w[i] = (x[3 + i] - v_prev[i]) / dt[k]
         else:
@@ -453,6 +529,7 @@ def run_filter(par, sens, cam, out):
         out_cov_att[k] = P_att[0:3, 0:3]
         out_nlo_q[k] = q_bar
         out_nlo_b[k] = b_bar
+        out_reset[k] = reset
         step_s[k] = (monotonic_ns() - t_start) * 1e-9
     return anchor[0]
 
@@ -486,6 +563,7 @@ def run_kernel(par: FilterParams, sens: SensorInputs, cam: CameraInputs) -> Kern
         step=np.zeros(n),
         nlo_q=np.zeros((n, 4)),
         nlo_b=np.zeros((n, 3)),
+        reset=np.zeros(n, dtype=np.bool_),
     )
     run_filter(par, sens, cam, out)
     return out

@@ -37,7 +37,10 @@ def run(robot, rec, key, **cfg) -> FilterResult:
 def test_noise_off_tracking_with_camera(sim, robot, scenario) -> None:
     # realism off (issue 16): noise-off consistency holds on the estimators' own model only
     rec = sim(scenario, duration=60.0, noise=False, realism="off")
-    res = run(robot, rec, (scenario, 60.0, False))
+    # A noise-off camera does not drift: the filter's drift model is set to match (with the
+    # default 1%/m it trusts the exact camera less and the legs slipping on rocks more).
+    no_drift = {"camera_position_drift": 0.0, "camera_climb_drift": 0.0}
+    res = run(robot, rec, (scenario, 60.0, False), fusion=no_drift)
     # The filter's world is its own initial pose: SE3-align as the evaluation does; a static
     # robot's positions coincide (SE3 undetermined), so there the first poses are aligned.
     align = "origin" if scenario == "static" else "se3"
@@ -102,6 +105,9 @@ def test_static_attitude_bias_and_nees(sim, robot) -> None:
         "r_mag_camera": cam_rot**2,
         "p0_bias": 0.005**2 / 3,  # the simulator's initial gyro-bias norm spread on 3 axes
     }
+    # The noise values above describe the raw accelerometer: the constant gravity reference
+    # compares it directly (the leg observer's gravity is a low-passed, correlated signal).
+    attitude["gravity_reference"] = "constant"
     res = FilterPipeline(robot, FrontendConfig(attitude=attitude)).run(rec)
     R_gt = quat_to_rot(rec.groundtruth.quat)
     R_e = quat_to_rot(res.quat)

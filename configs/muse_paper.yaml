@@ -1,0 +1,20 @@
+# The MUSE paper's front end (issue 17; equations in docs/frontend.md §10): the nonlinear
+# observer with a constant gravity reference (f_b = R^T f_n, gait accelerations are noise), the
+# camera pseudo-magnetometer, the XKF linearised about the NLO, and the KF with
+# z = [leg velocity, camera velocity, camera position], R = diag(R1, R2, R3), whose R1 is
+# increased while a stance leg slips, every stance leg kept in the leg average.
+# Only the keys where the default differs from the paper are listed; each is a named option.
+# Use with any dataset: muse-graph run configs/muse_paper.yaml --set dataset.simulate.scenario=...
+dataset:
+  simulate:
+    scenario: stairs_crawl
+    seed: 0
+frontend:
+  attitude:
+    gravity_reference: constant  # default: leg_observer
+  slip:
+    mode: inflate  # default: drop
+  fusion:
+    camera_position_drift: 0.0  # R3 white, as in the paper; default 0.01 m/m (consider state)
+    camera_climb_drift: 0.0  # default 0.05 m/m
+estimators: [camera, filter]
