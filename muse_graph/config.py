@@ -390,6 +390,73 @@ class SlipConfig(StrictModel):
         False, description="also flag a stance foot whose force leaves the cone |f_t| > mu f_n"
     )
     mu: float = Field(0.6, gt=0, description="friction coefficient of the friction-cone test")
+    gate: Literal["chi2", "speed"] = Field(
+        "chi2",
+        description="chi2: the stance foot's horizontal world velocity against its own covariance "
+        "(joint noise through J, the omega x p term, the predicted base-velocity covariance and "
+        "gate_model_std), flagged above the chi2(2) quantile of false_alarm; speed: the fixed "
+        "v_slip / v_slip_leave thresholds",
+    )
+    false_alarm: float = Field(
+        1e-3,
+        gt=0,
+        lt=1,
+        description="chi2 gate: per-sample probability that a non-slipping foot exceeds the "
+        "entry threshold (before debouncing)",
+    )
+    false_alarm_leave: float = Field(
+        0.1,
+        gt=0,
+        lt=1,
+        description="chi2 gate: a slipping foot stays flagged until its statistic falls below "
+        "the chi2(2) quantile of this (the hysteresis of v_slip_leave)",
+    )
+    gate_model_std: float = Field(
+        0.02,
+        ge=0,
+        description="chi2 gate: isotropic kinematic model error of a stance foot's velocity "
+        "(compliance, foot roll, the model's lengths), m/s",
+    )
+
+
+class CalibrationConfig(StrictModel):
+    """Noise, bias and contact thresholds measured on the log itself (issue 18)."""
+
+    enabled: bool = Field(
+        True,
+        description="calibrate from a rest found in the first search_s seconds; false (or no "
+        "rest): the configured values",
+    )
+    search_s: float = Field(
+        5.0, ge=0, description="a rest may start up to this long after the first sample, s"
+    )
+    min_rest_s: float = Field(0.5, gt=0, description="shortest rest that calibrates, s")
+    gait_window_s: float = Field(
+        4.0, gt=0, description="span after the rest whose gait gives each leg's swing force, s"
+    )
+    swing_height_m: float = Field(
+        0.03,
+        gt=0,
+        description="a leg swings when its foot rises this far above the lowest foot (beyond "
+        "its clearance at rest) in 5 % of the gait window, m",
+    )
+    enter_fraction: float = Field(
+        0.5,
+        gt=0,
+        lt=1,
+        description="per-leg f_enter = swing + enter_fraction (stance - swing) level, any unit",
+    )
+    leave_fraction: float = Field(
+        0.25,
+        gt=0,
+        lt=1,
+        description="per-leg f_leave = swing + leave_fraction (stance - swing) level, any unit",
+    )
+    measured: dict[str, Any] | None = Field(
+        None,
+        description="written by a run into its results config.yaml: the values calibrated on "
+        "the log (also in metrics.json settings.calibration); ignored on input",
+    )
 
 
 class AttitudeConfig(StrictModel):
@@ -551,6 +618,9 @@ class FrontendConfig(StrictModel):
         default_factory=LegOdometryConfig, description="leg odometry"
     )
     slip: SlipConfig = Field(default_factory=SlipConfig, description="slip detection")
+    calibration: CalibrationConfig = Field(
+        default_factory=CalibrationConfig, description="calibration on the log's rest"
+    )
     attitude: AttitudeConfig = Field(
         default_factory=AttitudeConfig, description="attitude observer and XKF"
     )

@@ -33,7 +33,7 @@ from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
 from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_position
 from muse_graph.frontend.leg_odometry import fuse_legs
-from muse_graph.frontend.slip import debounce_step, foot_speed_horizontal
+from muse_graph.frontend.slip import debounce_step, foot_chi2_horizontal, foot_speed_horizontal
 
 F64 = NDArray[np.float64]
 BoolA = NDArray[np.bool_]
@@ -59,6 +59,7 @@ class FilterParams(NamedTuple):
     gap_gyro_std: float  # rotation-rate error across an unbridged gap, rad/√s
     aid_mode: int  # gravity reference: AID_CONSTANT, AID_LEG_OBSERVER or AID_KF
     aid_timeout_s: float  # AID_KF: quasi-static fallback after this long without a velocity, s
+    aid_min_dt: float  # AID_KF: the velocity difference spans at least this long, s
     obs_kv: float  # leg observer velocity gain, 1/s
     obs_kg: float  # leg observer gravity gain, 1/s²
     # [p, v] KF
@@ -78,6 +79,9 @@ class FilterParams(NamedTuple):
     n_debounce: int  # samples above v_slip before a leg is flagged
     slip_gain: float  # leg covariance factor when only slipping legs remain (inflate: any slip)
     slip_inflate: bool  # keep slipping legs in the average, inflate R1 (the paper); else drop
+    slip_chi2: bool  # χ² gate on the foot velocity's Mahalanobis norm instead of v_slip
+    chi2_enter: float  # χ²(2) value entering slip (before debouncing)
+    chi2_leave: float  # χ²(2) value leaving slip (capped at chi2_enter)
 
 
 class SensorInputs(NamedTuple):
@@ -88,8 +92,10 @@ class SensorInputs(NamedTuple):
     interpolated and no accelerometer); q_att_extra: (N,) added attitude process density of the
     step, rad²/s; omega, f_b: (N, 3) gyro (rad/s) and specific force (m/s²) in base; p_feet:
     (N, L, 3) feet in base, m; v_legs_pre: (N, L, 3) −(J q̇ + ω_meas × p), m/s; cov_legs:
-    (N, L, 3, 3) its covariance, m²/s²; contact, cone: (N, L) stance and friction-cone
-    violation; R0: (3, 3) initial R_wb.
+    (N, L, 3, 3) its covariance, m²/s²; cov_gate: (N, L, 3, 3) the legs' measurement
+    covariance for the χ² slip test (joint noise, ω × p and the gate's model term, without the
+    fusion's floor), m²/s²; contact, cone: (N, L) stance and friction-cone violation; R0: (3, 3)
+    initial R_wb.
     """
 
     dt: F64
@@ -100,6 +106,7 @@ class SensorInputs(NamedTuple):
     p_feet: F64
     v_legs_pre: F64
     cov_legs: F64
+    cov_gate: F64
     contact: BoolA
     cone: BoolA
     R0: F64
@@ -324,7 +331,7 @@ def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
 
 @njit(cache=True, inline="always")
 def legs_step(
-    par, k, v_pre, p_feet, contact, cone, cov_legs, R_hat, b_hat,
+    par, k, v_pre, p_feet, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
     counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
 ):  # fmt: skip
     """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
@@ -340,6 +347,10 @@ def legs_step(
     v_pred = x[3:6].copy()
     test = par.slip_on and k > 0
     v_enter, v_leave, n_deb = par.v_slip, min(par.v_slip_leave, par.v_slip), par.n_debounce
+    if par.slip_chi2:  # the statistic is the Mahalanobis norm √d², the thresholds alike
+        v_enter = np.sqrt(par.chi2_enter)
+        v_leave = np.sqrt(min(par.chi2_leave, par.chi2_enter))
+    P_vv = P[3:6, 3:6].copy()  # the predicted base-velocity covariance
     any_good = False  # a stance leg without slip
     any_clean = False  # ... whose debouncer is also clear
     any_stance = False
@@ -348,7 +359,11 @@ def legs_step(
         stance = contact[k, leg]
         s = False
         if test and stance:
-            speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
+            if par.slip_chi2:
+                d2 = foot_chi2_horizontal(v_pred, P_vv, R_hat, v_legs[leg], cov_gate[k, leg])
+                speed = np.sqrt(d2)
+            else:
+                speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
             counters[leg], kin_slip[leg] = debounce_step(
                 counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
             )
@@ -464,7 +479,7 @@ def run_filter(par, sens, cam, out):
     # are updated in place.
     dt, imu_ok, omega, f_b, q_extra = sens.dt, sens.imu_ok, sens.omega, sens.f_b, sens.q_att_extra
     v_pre, p_feet, contact, cone = sens.v_legs_pre, sens.p_feet, sens.contact, sens.cone
-    cov_legs = sens.cov_legs
+    cov_legs, cov_gate = sens.cov_legs, sens.cov_gate
     cam_ok, cam_R, cam_p, cam_v, drift = cam.ok, cam.R, cam.p, cam.v, cam.pos_drift_var
     mag_b, mag_ok = cam.mag_b, cam.mag_ok
     R_bar, q_bar, b_bar, q_hat, b_hat, P_att = att
@@ -477,6 +492,7 @@ def run_filter(par, sens, cam, out):
     slip, leg_v, leg_cov, step_s = out.slip, out.leg_v, out.leg_cov, out.step
     out_nlo_q, out_nlo_b, out_reset = out.nlo_q, out.nlo_b, out.reset
     unaided_s = 1e9
+    aid_elapsed = 0.0  # s since v_prev
     for k in range(n):
         t_start = monotonic_ns()
         # The step has IMU samples at both ends and no gap between them.
@@ -498,7 +514,7 @@ def run_filter(par, sens, cam, out):
         R_hat = quat_to_rot(q_hat)
         u_prev = predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev)
         n_s = legs_step(
-            par, k, v_pre, p_feet, contact, cone, cov_legs, R_hat, b_hat,
+            par, k, v_pre, p_feet, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
             counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
         )  # fmt: skip
         if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
@@ -510,16 +526,23 @@ def run_filter(par, sens, cam, out):
             )  # fmt: skip
         # gravity_reference kf_acceleration only: the velocity-corrected KF's acceleration makes
         # the gravity reference of the next attitude step a world specific force. Without a
-        # velocity measurement for aid_timeout_s it falls back to quasi-static (a = 0).
+        # velocity measurement for aid_timeout_s it falls back to quasi-static (a = 0). The
+        # difference spans at least aid_min_dt: on bursts of stamps microseconds apart (the real
+        # iCub) a one-step difference divides the velocity noise by ~0 and tilts the attitude.
         aided = n_s > 0 or (cam_ok[k] and par.use_cam_vel)
         unaided_s = 0.0 if aided else unaided_s + dt[k]
         fresh = unaided_s <= par.aid_timeout_s
         if par.aid_mode == AID_KF and k > 0 and dt[k] > 0.0 and with_imu and fresh:
-            for i in range(3):
-                a_w[i] = (x[3 + i] - v_prev[i]) / dt[k]
+            aid_elapsed += dt[k]
+            if aid_elapsed >= par.aid_min_dt:
+                for i in range(3):
+                    a_w[i] = (x[3 + i] - v_prev[i]) / aid_elapsed
+                v_prev[:] = x[3:6]
+                aid_elapsed = 0.0
         else:
             a_w[:] = 0.0
-        v_prev[:] = x[3:6]
+            v_prev[:] = x[3:6]
+            aid_elapsed = 0.0
         out_p[k] = x[0:3]
         out_v[k] = x[3:6]
         out_q[k] = q_hat

@@ -31,14 +31,19 @@ def leg_velocities(p: F64, J: F64, v: F64, omega_b: F64) -> F64:
 
 
 def leg_covariances(
-    p: F64, J: F64, joint_velocity_std: float, gyro_std: float, floor_std: float
+    p: F64, J: F64, joint_velocity_std: float | F64, gyro_std: float, floor_std: float
 ) -> F64:
     """Per-leg covariance of v_b,ℓ (N, L, 3, 3), m²/s².
 
-    Encoder velocity noise σ_dq propagated through J (σ_dq² J J^T), gyro noise through the ω×p
-    term (σ_ω² S(p) S(p)^T = σ_ω² (|p|² I − p p^T)), plus an isotropic model-error floor.
+    Encoder velocity noise σ_dq propagated through J (σ_dq² J J^T, or J diag(σ²) J^T for
+    per-joint σ of shape (L, n_l) matching J's columns), gyro noise through the ω×p term
+    (σ_ω² S(p) S(p)^T = σ_ω² (|p|² I − p p^T)), plus an isotropic model-error floor.
     """
-    cov = joint_velocity_std**2 * np.matmul(J, np.swapaxes(J, -1, -2))
+    if np.ndim(joint_velocity_std) == 0:
+        cov = float(joint_velocity_std) ** 2 * np.matmul(J, np.swapaxes(J, -1, -2))
+    else:
+        var = np.asarray(joint_velocity_std, dtype=float) ** 2  # (L, n_l)
+        cov = np.matmul(J * var[None, :, None, :], np.swapaxes(J, -1, -2))
     pp = p[..., :, None] * p[..., None, :]
     p2 = np.sum(p * p, axis=-1)[..., None, None]
     eye = np.eye(3)

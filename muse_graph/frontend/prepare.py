@@ -16,8 +16,16 @@ from numpy.typing import NDArray
 from muse_graph.config import FrontendConfig
 from muse_graph.errors import RecordingError
 from muse_graph.frontend.attitude import robust_initial_attitude
+from muse_graph.frontend.calibration import (
+    Calibration,
+    calibrate,
+    calibrated_contact,
+    find_calibration_rest,
+    select_dq,
+    with_gate_model_std,
+)
 from muse_graph.frontend.camera import map_camera, no_camera
-from muse_graph.frontend.contact import hysteresis, resolve_mode
+from muse_graph.frontend.contact import resolve_mode
 from muse_graph.frontend.kernel import (
     AID_CONSTANT,
     AID_KF,
@@ -33,9 +41,10 @@ from muse_graph.frontend.leg_odometry import (
     leg_velocities,
 )
 from muse_graph.frontend.resample import covered_by, interp_columns, previous_sample
-from muse_graph.frontend.slip import friction_cone_violation
+from muse_graph.frontend.slip import chi2_2dof_threshold, friction_cone_violation
 from muse_graph.geometry import level_attitude
 from muse_graph.recording import Recording
+from muse_graph.rest import Rest
 from muse_graph.robot import RobotModel
 
 F64 = NDArray[np.float64]
@@ -50,7 +59,8 @@ class Prepared:
     """The kernel's inputs for one recording.
 
     t: (N,) step stamps, ns; legs: leg names, the column order of the (N, L) inputs; params,
-    sensors, camera: the kernel's named inputs (C-contiguous); warnings: notes so far.
+    sensors, camera: the kernel's named inputs (C-contiguous); warnings: notes so far;
+    calibration: the values measured on the log (the gyro bias is removed from ``sensors``).
     """
 
     t: I64
@@ -59,13 +69,17 @@ class Prepared:
     sensors: SensorInputs
     camera: CameraInputs
     warnings: list[str]
+    calibration: Calibration
 
 
 _AID_MODES = {"constant": AID_CONSTANT, "leg_observer": AID_LEG_OBSERVER, "kf_acceleration": AID_KF}
 
 
-def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> FilterParams:
-    """The kernel's scalar settings from the front-end config, |g| (m/s²) and the camera use."""
+def kernel_params(
+    cfg: FrontendConfig, gravity: float, use_camera: bool, aid_min_dt: float = 0.0
+) -> FilterParams:
+    """The kernel's scalar settings from the front-end config, |g| (m/s²), the camera use and
+    the shortest span of the kf_acceleration aiding difference (s; half a median step)."""
     a, fu, s = cfg.attitude, cfg.fusion, cfg.slip
     return FilterParams(
         gravity=float(gravity),
@@ -84,6 +98,7 @@ def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> Filt
         gap_gyro_std=float(a.gap_gyro_std),
         aid_mode=_AID_MODES[a.gravity_reference],
         aid_timeout_s=float(a.aiding_timeout_s),
+        aid_min_dt=float(aid_min_dt),
         obs_kv=float(2.0 * 0.7 * a.observer_bandwidth),
         obs_kg=float(a.observer_bandwidth**2),
         acc_density=float(fu.acc_noise_density),
@@ -101,6 +116,9 @@ def kernel_params(cfg: FrontendConfig, gravity: float, use_camera: bool) -> Filt
         n_debounce=int(s.n_debounce),
         slip_gain=float(s.slip_covariance_gain),
         slip_inflate=s.mode == "inflate",
+        slip_chi2=s.gate == "chi2",
+        chi2_enter=chi2_2dof_threshold(s.false_alarm),
+        chi2_leave=chi2_2dof_threshold(s.false_alarm_leave),
     )
 
 
@@ -178,25 +196,34 @@ def bridge_imu_gaps(
     return t, imu_ok, omega_t, f_t, extra
 
 
-def joint_states(rec: Recording, robot: RobotModel, cfg: FrontendConfig, t: I64) -> tuple[F64, F64]:
-    """Configuration q (N, nq) and velocity v (N, nv) of the robot model at the steps t (N,):
-    the logged joints interpolated, q̇ from the log or by low-passed finite differences
-    (``leg_odometry.dq_source``)."""
+@dataclass(frozen=True)
+class JointStates:
+    """The joints at the steps (N,): q_log (N, J) the logged angles in log order, rad; q_all
+    (N, nq) the model configuration; q_v (N, nv) the angles in the model's velocity order, rad;
+    v_rec (N, nv) the recorded q̇ (None: not logged) and v_fd (N, nv) the low-passed finite
+    difference of q, rad/s."""
+
+    q_log: F64
+    q_all: F64
+    q_v: F64
+    v_rec: F64 | None
+    v_fd: F64
+
+
+def joint_states(rec: Recording, robot: RobotModel, cfg: FrontendConfig, t: I64) -> JointStates:
+    """The logged joints interpolated at the steps t (N,), with both velocity sources."""
     js = rec.joints
     jmap = robot.joint_map(js.names)
     q_log = interp_columns(js.t_ns, js.q, t)
-    src = cfg.leg_odometry.dq_source
-    if src == "recording" and js.dq is None:
+    if cfg.leg_odometry.dq_source == "recording" and js.dq is None:
         raise RecordingError("leg_odometry.dq_source is 'recording' but the log has no dq")
-    if js.dq is not None and src != "finite_difference":
-        dq_log = interp_columns(js.t_ns, js.dq, t)
-    else:
-        dq_j = finite_difference_velocity(js.t_ns, js.q, cfg.leg_odometry.dq_cutoff_hz)
-        dq_log = interp_columns(js.t_ns, dq_j, t)
-    return jmap.to_q(q_log), jmap.to_v(dq_log)
+    dq_j = finite_difference_velocity(js.t_ns, js.q, cfg.leg_odometry.dq_cutoff_hz)
+    v_fd = jmap.to_v(interp_columns(js.t_ns, dq_j, t))
+    v_rec = jmap.to_v(interp_columns(js.t_ns, js.dq, t)) if js.dq is not None else None
+    return JointStates(q_log, jmap.to_q(q_log), jmap.to_v(q_log), v_rec, v_fd)
 
 
-def contact_forces(
+def contact_signal(
     rec: Recording,
     robot: RobotModel,
     cfg: FrontendConfig,
@@ -205,8 +232,10 @@ def contact_forces(
     q_all: F64,
     v_all: F64,
     dt: F64,
-) -> tuple[BoolA, F64 | None]:
-    """Stance flags (N, L) at the steps and the full foot forces (N, L, 3), N, if known."""
+) -> tuple[F64 | None, F64 | None, BoolA | None]:
+    """At the steps: the force signal (N, L) the stance hysteresis runs on (any unit), the full
+    foot forces (N, L, 3), N, if known, and the robot's own flags (N, L) in ``recorded`` mode
+    (then no signal)."""
     c = cfg.contact
     feet = rec.feet
     mode = resolve_mode(c.mode, feet, rec.joints)
@@ -222,17 +251,16 @@ def contact_forces(
         force = interp_columns(feet.t_ns, feet.force[:, order], t)
     if mode == "force_norm":
         assert force is not None
-        return hysteresis(np.linalg.norm(force, axis=-1), c.f_enter, c.f_leave), force
+        return np.linalg.norm(force, axis=-1), force, None
     if mode == "normal_force":
         assert feet is not None
         order = [feet.legs.index(leg) for leg in legs]
-        fz = interp_columns(feet.t_ns, feet.fz[:, order], t)
-        return hysteresis(fz, c.f_enter, c.f_leave), force
+        return interp_columns(feet.t_ns, feet.fz[:, order], t), force, None
     if mode == "recorded":
         assert feet is not None and feet.contact is not None
         order = [feet.legs.index(leg) for leg in legs]
         idx = previous_sample(feet.t_ns, t)
-        return np.ascontiguousarray(feet.contact[idx][:, order]), force
+        return None, force, np.ascontiguousarray(feet.contact[idx][:, order])
     # torque mode: f = −(J^T)^+ (τ − τ_dyn), then the normal (base z) component.
     js = rec.joints
     assert js.tau is not None
@@ -242,7 +270,7 @@ def contact_forces(
         v = v_all
         a = np.gradient(v_all, np.cumsum(dt), axis=0)
     f_est = robot.foot_forces_from_torque(q_all, v, a, tau)
-    return hysteresis(f_est[..., 2], c.f_enter, c.f_leave), f_est
+    return f_est[..., 2], f_est, None
 
 
 def contact_inputs(
@@ -254,11 +282,19 @@ def contact_inputs(
     q_all: F64,
     v_all: F64,
     dt: F64,
+    calib: CalibrationInputs,
     warnings: list[str],
-) -> tuple[BoolA, BoolA]:
+) -> tuple[BoolA, BoolA, Calibration]:
     """Stance flags (N, L), cleared where the feet stream has no samples (stance unknown there:
-    no leg odometry), and the friction-cone violations (N, L) of stance legs."""
-    contact, force = contact_forces(rec, robot, cfg, legs, t, q_all, v_all, dt)
+    no leg odometry), the friction-cone violations (N, L) of stance legs, and the calibration
+    with the per-leg contact levels (thresholds from the rest and the gait, any force unit)."""
+    signal, force, flags = contact_signal(rec, robot, cfg, legs, t, q_all, v_all, dt)
+    cal = calib.calibration
+    if flags is not None:
+        contact = flags
+    else:
+        assert signal is not None
+        contact, cal = calibrated_contact(signal, cal, calib.rest, t, calib.p_feet, calib.f_b, cfg)
     feet = rec.feet
     if feet is not None and resolve_mode(cfg.contact.mode, feet, rec.joints) != "torque":
         covered = covered_by(feet.t_ns, t, round(cfg.contact.max_gap_s * 1e9))
@@ -269,27 +305,53 @@ def contact_inputs(
             warnings.append("friction-cone slip test skipped: no full foot forces")
         else:
             cone = friction_cone_violation(force, cfg.slip.mu) & contact
-    return contact, cone
+    return contact, cone, cal
+
+
+@dataclass(frozen=True)
+class CalibrationInputs:
+    """What the contact and leg steps need of the calibration: the rest (None: not found),
+    the calibration so far, the feet p_feet (N, L, 3) in base, m, and the specific force f_b
+    (N, 3) in base, m/s²."""
+
+    rest: Rest | None
+    calibration: Calibration
+    p_feet: F64
+    f_b: F64
 
 
 def leg_inputs(
-    robot: RobotModel, cfg: FrontendConfig, q_all: F64, v_all: F64, omega: F64
-) -> tuple[F64, F64, F64]:
-    """Feet p (N, L, 3) in base, m, and the per-leg base velocities −(J q̇ + ω × p) (N, L, 3)
-    m/s with their covariances (N, L, 3, 3), in ``robot.legs`` order."""
-    p_feet, J = robot.leg_kinematics(q_all)
-    legs = tuple(robot.legs)
+    p_feet: F64,
+    J: F64,
+    cols: list[list[int]],
+    v_all: F64,
+    omega: F64,
+    contact: BoolA,
+    calib: CalibrationInputs,
+    t: I64,
+    cfg: FrontendConfig,
+) -> tuple[F64, F64, F64, Calibration]:
+    """Per-leg base velocities −(J q̇ + ω × p) (N, L, 3), m/s, with their fusion covariances
+    and χ²-gate covariances (N, L, 3, 3), m²/s², in ``robot.legs`` order, and the calibration
+    with the gate's model term. p_feet (N, L, 3), J (N, L, 3, nv) the feet and their
+    Jacobians; cols: each leg's columns of nv; v_all (N, nv) rad/s; omega (N, 3) rad/s."""
+    cal = calib.calibration
+    lo = cfg.leg_odometry
+    dq_std: float | F64 = lo.joint_velocity_std
     # Only each leg's own joints move its foot: keep those Jacobian columns (N, L, 3, n_l).
-    cols = [list(robot.leg_v_indices(leg)) for leg in legs]
     if len({len(c) for c in cols}) == 1:
         J = np.stack([J[:, i][:, :, c] for i, c in enumerate(cols)], axis=1)
         v_all = np.stack([v_all[:, c] for c in cols], axis=1)
+        if cal.rest_s is not None:
+            dq_std = np.stack(cal.dq_std)
     else:
-        v_all = np.repeat(v_all[:, None, :], len(legs), axis=1)
-    lo = cfg.leg_odometry
+        v_all = np.repeat(v_all[:, None, :], len(cols), axis=1)
     v_legs = leg_velocities(p_feet, J, v_all, omega)
-    cov_legs = leg_covariances(p_feet, J, lo.joint_velocity_std, lo.gyro_std, lo.velocity_std_floor)
-    return p_feet, v_legs, cov_legs
+    gyro_std = lo.gyro_std if cal.gyro_std is None else float(np.mean(cal.gyro_std))
+    cov_legs = leg_covariances(p_feet, J, dq_std, gyro_std, lo.velocity_std_floor)
+    cal = with_gate_model_std(cal, calib.rest, t, v_legs, contact, cfg)
+    cov_gate = leg_covariances(p_feet, J, dq_std, gyro_std, cal.gate_model_std or 0.0)
+    return v_legs, cov_legs, cov_gate, cal
 
 
 def camera_inputs(
@@ -364,20 +426,35 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     )
     dt = np.zeros(t.size)
     dt[1:] = np.diff(t).astype(np.float64) * 1e-9  # from timestamps, never a nominal rate
-    q_all, v_all = joint_states(rec, robot, cfg, t)
+    jst = joint_states(rec, robot, cfg, t)
     legs = tuple(robot.legs)
-    contact, cone = contact_inputs(rec, robot, cfg, legs, t, q_all, v_all, dt, warnings)
-    p_feet, v_legs, cov_legs = leg_inputs(robot, cfg, q_all, v_all, omega)
+    p_feet, J = robot.leg_kinematics(jst.q_all)
+    cols = [list(robot.leg_v_indices(leg)) for leg in legs]
+    rest = find_calibration_rest(t, f_b, omega, jst.q_log, cfg)
+    cal = calibrate(rest, t, jst.q_v, jst.v_rec, jst.v_fd, J, cols, legs, cfg)
+    omega = omega - cal.gyro_bias  # the rest's gyro mean; the filter tracks what remains
+    v_all = select_dq(jst.v_fd, jst.v_rec, cols, cal.dq_source)
+    contact, cone, cal = contact_inputs(
+        rec, robot, cfg, legs, t, jst.q_all, v_all, dt,
+        CalibrationInputs(rest, cal, p_feet, f_b), warnings,
+    )  # fmt: skip
+    v_legs, cov_legs, cov_gate, cal = leg_inputs(
+        p_feet, J, cols, v_all, omega, contact, CalibrationInputs(rest, cal, p_feet, f_b), t, cfg
+    )
+    del J
+    warnings.extend(cal.notes)
     R0 = initial_rotation(t, imu_ok, omega, f_b, v_legs, contact, cfg, warnings)
     camera = camera_inputs(rec, T_b_c, cfg, t, R0, warnings)
     sensors = SensorInputs(
-        dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, contact, cone, R0
+        dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, cov_gate, contact, cone, R0
     )
+    aid_min_dt = 0.5 * float(np.median(dt[1:])) if dt.size > 1 else 0.0
     return Prepared(
         t=t,
         legs=legs,
-        params=kernel_params(cfg, rec.meta.gravity, use_camera),
+        params=kernel_params(cfg, rec.meta.gravity, use_camera, aid_min_dt),
         sensors=contiguous(sensors),
         camera=contiguous(camera),
         warnings=warnings,
+        calibration=cal,
     )

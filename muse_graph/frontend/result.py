@@ -8,7 +8,7 @@ initial pose (position 0, yaw 0, roll and pitch from gravity); ``b`` is the base
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -45,6 +45,7 @@ class FilterResult:
     linearization point), for diagnostics.
     compile_s: one-time JIT compile (or cache load) time, s; runtime_s: wall time of ``run``
     excluding compile_s, s (precomputation plus the filter loop).
+    calibration: the values calibrated on the log (frontend.calibration.Calibration.settings).
     """
 
     t_ns: I64
@@ -66,6 +67,7 @@ class FilterResult:
     nlo_gyro_bias: F64 | None = None
     compile_s: float = 0.0
     runtime_s: float = 0.0
+    calibration: dict[str, Any] = field(default_factory=dict)
 
     def __len__(self) -> int:
         return int(self.t_ns.size)

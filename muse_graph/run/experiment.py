@@ -270,15 +270,19 @@ def run_experiment(
         step("evaluating")
         per, aligned, bands, eval_warnings = evaluate(cfg, rec, runs)
         warnings = list(dict.fromkeys([*input_notes, *check_notes, *warnings, *eval_warnings]))
-        doc = metrics_document(
-            rec.meta.sequence, rec.duration_s, settings(cfg.evaluation), warnings, per
-        )
+        run_settings = settings(cfg.evaluation)
+        if fr is not None and fr.calibration:
+            run_settings["calibration"] = fr.calibration
+        doc = metrics_document(rec.meta.sequence, rec.duration_s, run_settings, warnings, per)
         trajectories = {n: r.trajectory for n, r in runs.items()}
         step("writing results")
         figures: list[Path] = []
         contacts = _contact_data(fr, rec)
         with atomic_run_dir(out, force) as tmp:
-            write_config(tmp, resolved_config(cfg, rec.meta, data))
+            resolved = resolved_config(cfg, rec.meta, data)
+            if fr is not None and fr.calibration:
+                resolved["frontend"]["calibration"]["measured"] = fr.calibration
+            write_config(tmp, resolved)
             (tmp / "trajectories").mkdir()
             if rec.groundtruth is not None:
                 Trajectory.from_groundtruth(rec).to_tum(tmp / "trajectories" / "groundtruth.tum")

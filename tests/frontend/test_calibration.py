@@ -1,0 +1,105 @@
+"""Issue 18: the front end calibrates on the log itself (rest, noise, per-leg contact levels)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from muse_graph.config import Config
+from muse_graph.experiment import load_input, resolve_robot
+from muse_graph.frontend import FilterPipeline
+from muse_graph.metrics.ate import ate
+from muse_graph.metrics.trajectory import Trajectory
+from muse_graph.recording import FeetStream
+from muse_graph.robot import load_robot
+
+ICUB = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
+
+
+@pytest.fixture(scope="module")
+def icub_run():
+    cfg = Config.model_validate({"dataset": {"path": str(ICUB)}, "estimators": ["filter"]})
+    robot, rec = resolve_robot(cfg, load_input(cfg))
+    return rec, FilterPipeline(robot, cfg.frontend).run(rec)
+
+
+def test_icub_standing_filter_ate_and_slip(icub_run) -> None:
+    rec, fr = icub_run
+    r = ate(Trajectory.from_groundtruth(rec), Trajectory(fr.t_ns, fr.position, fr.quat, name="f"))
+    rmse = float(np.sqrt(np.mean(r.trans_m**2)))
+    # The robot never steps; its base sways about 7 cm (Vicon). Issue 18 asks for <= 1 cm.
+    assert rmse <= 0.01, f"iCub standing: filter ATE {rmse:.4f} m > 0.01 m"
+    share = float((fr.slip & fr.contact).sum() / fr.contact.sum())
+    assert share <= 0.01, f"iCub standing: {100 * share:.2f} % of stance samples slip (> 1 %)"
+
+
+def test_icub_no_swing_keeps_stance_and_says_so(icub_run) -> None:
+    _, fr = icub_run
+    cal = fr.calibration
+    assert cal["all_stance"] is True, f"iCub never lifts a foot, calibration says {cal}"
+    assert fr.contact.all(), "every foot must stay in stance on a log without swing"
+    assert any("every foot is kept in stance" in w for w in fr.warnings), fr.warnings
+    # The rest is at the start (the sway begins after about 1 s, Vicon).
+    assert cal["rest_s"] is not None and cal["rest_s"][0] < 0.1 and cal["rest_s"][1] > 0.5, cal
+    # Gyro bias at rest, about -3 and +6 mrad/s on x and z (the log's own 1-s mean).
+    assert abs(cal["gyro_bias_rad_s"][2] - 0.006) < 0.001, cal["gyro_bias_rad_s"]
+    assert set(cal["dq_source"].values()) == {"recording"}, cal["dq_source"]
+
+
+def _normal_only(rec, scale: float, offset: float):
+    feet = rec.feet
+    fz = np.asarray(feet.fz, dtype=float)
+    new = FeetStream(t_ns=feet.t_ns, legs=feet.legs, normal_force=scale * fz + offset)
+    return rec.replace(feet=new)
+
+
+def test_contact_decisions_follow_any_force_unit(sim) -> None:
+    robot = load_robot("aliengo")
+    rec = sim("flat_trot", duration=8.0)
+    assert rec.feet is not None
+    newton = _normal_only(rec, 1.0, 0.0)
+    counts = _normal_only(rec, 7.3, 40.0)  # raw counts: a gain and an offset
+    cfg = Config().frontend
+    a = FilterPipeline(robot, cfg).run(newton)
+    b = FilterPipeline(robot, cfg).run(counts)
+    assert a.calibration["rest_s"] is not None, "flat_trot starts at rest"
+    assert not a.calibration["all_stance"], "a trot swings its legs"
+    for i, leg in enumerate(a.legs):
+        phases = int(np.sum(np.diff(a.contact[:, i].astype(int)) != 0)) + 1
+        diff = int(np.sum(a.contact[:, i] != b.contact[:, i]))
+        assert phases > 4, f"{leg}: {phases} contact phases, expected a gait"
+        assert diff <= 3 * phases, f"{leg}: {diff} samples differ over {phases} phases"
+    # Thresholds themselves are in the log's unit: counts = 7.3 N + 40.
+    fa, fb = a.calibration["f_enter"], b.calibration["f_enter"]
+    for leg in a.legs:
+        assert fb[leg] == pytest.approx(7.3 * fa[leg] + 40.0, rel=1e-6), (leg, fa, fb)
+
+
+def test_no_rest_falls_back_and_warns(sim) -> None:
+    robot = load_robot("aliengo")
+    rec = sim("flat_trot", duration=8.0)
+    # A rest longer than the log cannot be found.
+    cfg = Config.model_validate({"frontend": {"calibration": {"min_rest_s": 30.0}}}).frontend
+    fr = FilterPipeline(robot, cfg).run(rec)
+    assert fr.calibration["rest_s"] is None, fr.calibration
+    assert any("no rest" in w for w in fr.warnings), fr.warnings
+    assert fr.calibration["f_enter"] is None, "without a rest the configured thresholds apply"
+
+
+def test_event_precision_recall_counts_runs_above_the_speed() -> None:
+    from muse_graph.frontend.slip import event_precision_recall
+
+    n = 40
+    truth = np.zeros((n, 1), bool)
+    pred = np.zeros((n, 1), bool)
+    speed = np.zeros((n, 1))
+    truth[5:10], speed[5:10] = True, 0.3  # a fast slip, detected late but inside
+    pred[8:12] = True
+    truth[20:24], speed[20:24] = True, 0.05  # a micro-slip: not counted for recall
+    truth[30:35], speed[30:35] = True, 0.2  # a fast slip missed
+    pred[15:17] = True  # a false alarm
+    p, r, n_p, n_t = event_precision_recall(pred, truth, speed, 0.1)
+    assert (n_p, n_t) == (2, 2), f"events: {n_p} predicted, {n_t} counted (expected 2, 2)"
+    assert p == pytest.approx(0.5) and r == pytest.approx(0.5), (p, r)
