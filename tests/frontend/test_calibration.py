@@ -1,51 +1,17 @@
-"""Issue 18: the front end calibrates on the log itself (rest, noise, per-leg contact levels)."""
+"""Issue 18: the front end calibrates on the log itself (rest, noise, per-leg contact levels).
+
+The real iCub figures (ATE, slipping share, no swing) are in tests/real/test_icub_real.py.
+"""
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from muse_graph.config import Config
-from muse_graph.experiment import load_input, resolve_robot
 from muse_graph.frontend import FilterPipeline
-from muse_graph.metrics.ate import ate
-from muse_graph.metrics.trajectory import Trajectory
 from muse_graph.recording import FeetStream
 from muse_graph.robot import load_robot
-
-ICUB = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
-
-
-@pytest.fixture(scope="module")
-def icub_run():
-    cfg = Config.model_validate({"dataset": {"path": str(ICUB)}, "estimators": ["filter"]})
-    robot, rec = resolve_robot(cfg, load_input(cfg))
-    return rec, FilterPipeline(robot, cfg.frontend).run(rec)
-
-
-def test_icub_standing_filter_ate_and_slip(icub_run) -> None:
-    rec, fr = icub_run
-    r = ate(Trajectory.from_groundtruth(rec), Trajectory(fr.t_ns, fr.position, fr.quat, name="f"))
-    rmse = float(np.sqrt(np.mean(r.trans_m**2)))
-    # The robot never steps; its base sways about 7 cm (Vicon). Issue 18 asks for <= 1 cm.
-    assert rmse <= 0.01, f"iCub standing: filter ATE {rmse:.4f} m > 0.01 m"
-    share = float((fr.slip & fr.contact).sum() / fr.contact.sum())
-    assert share <= 0.01, f"iCub standing: {100 * share:.2f} % of stance samples slip (> 1 %)"
-
-
-def test_icub_no_swing_keeps_stance_and_says_so(icub_run) -> None:
-    _, fr = icub_run
-    cal = fr.calibration
-    assert cal["all_stance"] is True, f"iCub never lifts a foot, calibration says {cal}"
-    assert fr.contact.all(), "every foot must stay in stance on a log without swing"
-    assert any("every foot is kept in stance" in w for w in fr.warnings), fr.warnings
-    # The rest is at the start (the sway begins after about 1 s, Vicon).
-    assert cal["rest_s"] is not None and cal["rest_s"][0] < 0.1 and cal["rest_s"][1] > 0.5, cal
-    # Gyro bias at rest, about -3 and +6 mrad/s on x and z (the log's own 1-s mean).
-    assert abs(cal["gyro_bias_rad_s"][2] - 0.006) < 0.001, cal["gyro_bias_rad_s"]
-    assert set(cal["dq_source"].values()) == {"recording"}, cal["dq_source"]
 
 
 def _normal_only(rec, scale: float, offset: float):

@@ -3,15 +3,16 @@
 The robot stands in double support for 20.1 s while its centre of mass sways (~7 cm); Vicon
 gives the ground truth. What holds today (measured at the commit that added this file):
 
-- the filter completes with finite output, but its ATE is 0.929 m for a robot that never takes
-  a step (issue 18: absolute contact/slip thresholds flag "only slipping" for 9.5 of 20 s);
+- the filter's ATE was 0.929 m for a robot that never takes a step (absolute contact/slip
+  thresholds flagged "only slipping" for 9.5 of 20 s); with issue 18's calibration on the
+  log's rest and the chi2 slip gate it meets the issue's 1-cm target (tests below);
 - fixed_lag completes, ATE 0.0133 m;
-- isam2 stops at t = 2.6 s with "indeterminant system near x33" and batch with GTSAM's raw
-  "Indeterminate linear system" RuntimeError (issue 19: keyframes a fraction of a millisecond
-  apart after the log's timing gaps).
+- isam2 completes with the calibrated front end (it stopped at t = 2.6 s, "indeterminant
+  system near x33", before); batch still stops with GTSAM's raw "Indeterminate linear system"
+  RuntimeError (issue 19: keyframes a fraction of a millisecond apart after the timing gaps).
 
-The bug-documenting values are stated here, not asserted; the targets of issues 18 and 19 are
-strict xfails, so they flip to failures (to be turned into plain tests) when fixed.
+The bug-documenting values are stated here, not asserted; the targets of issue 19 are strict
+xfails, so they flip to failures (to be turned into plain tests) when fixed.
 """
 
 from __future__ import annotations
@@ -25,7 +26,6 @@ import pytest
 from muse_graph.backend.errors import SmootherError
 from muse_graph.config import config_from_dict
 from muse_graph.io import load_recording
-from muse_graph.metrics.errors import MetricsError
 from muse_graph.run.experiment import RunResult, run_experiment
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
@@ -80,18 +80,35 @@ def test_the_vendored_log_is_what_data_readme_says() -> None:
 
 
 def test_the_filter_completes_with_finite_output(filter_run: RunResult) -> None:
-    # ATE today: 0.929 m (issue 18). Not asserted: a tolerance here would only pin the bug.
     _assert_finite_and_scored(filter_run, "filter")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 18: absolute contact/slip thresholds; the filter's ATE is 0.929 m on a robot "
-    "standing still (target: <= 1 cm at defaults)",
-)
 def test_filter_ate_meets_the_issue_18_target(filter_run: RunResult) -> None:
+    # The robot never steps; its base sways about 7 cm (Vicon). Issue 18 asks for <= 1 cm at
+    # defaults (0.929 m before the calibration on the log's rest and the chi2 slip gate).
     ate = filter_run.metrics["estimators"]["filter"]["ate_trans_rmse_m"]
-    assert ate <= 0.01, f"filter ATE {ate:.3f} m > 1 cm on the real iCub standing"
+    assert ate <= 0.01, f"filter ATE {ate:.4f} m > 1 cm on the real iCub standing"
+
+
+def test_at_most_one_percent_of_stance_samples_slip(filter_run: RunResult) -> None:
+    # Both feet are on the ground throughout: a slip flag is a false alarm of the gate, whose
+    # per-sample entry rate is slip.false_alarm = 1e-3 before debouncing.
+    fr = filter_run.filter
+    assert fr is not None and fr.contact.all(), "the iCub stands: every foot in stance"
+    share = float((fr.slip & fr.contact).sum() / fr.contact.sum())
+    assert share <= 0.01, f"{100 * share:.2f} % of stance samples flagged as slipping (> 1 %)"
+
+
+def test_calibration_is_reported(filter_run: RunResult) -> None:
+    cal = filter_run.metrics["settings"]["calibration"]
+    assert cal["all_stance"] is True, f"the iCub never lifts a foot, calibration says {cal}"
+    # The rest is at the start (the sway begins after about 1 s, Vicon).
+    assert cal["rest_s"][0] < 0.1 and cal["rest_s"][1] > 0.5, cal["rest_s"]
+    # Gyro bias at rest: about +6 mrad/s on z (the log's own first-second gyro mean).
+    assert abs(cal["gyro_bias_rad_s"][2] - 0.006) < 0.001, cal["gyro_bias_rad_s"]
+    assert set(cal["dq_source"].values()) == {"recording"}, cal["dq_source"]
+    warnings = filter_run.metrics["warnings"]
+    assert any("every foot is kept in stance" in w for w in warnings), warnings
 
 
 def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResult) -> None:
@@ -99,13 +116,10 @@ def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResu
     _assert_finite_and_scored(filter_run, "fixed_lag")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=(SmootherError, MetricsError),
-    reason="issue 19: iSAM2 stops at t=2.6 s, 'indeterminant system near x33', on keyframes "
-    "a fraction of a millisecond apart after the log's timing gaps (with the issue-17 front "
-    "end it gets through and its marginals come out non-finite at keyframe 110)",
-)
+# Issue 19: iSAM2 used to stop at t = 2.6 s ("indeterminant system near x33") and, with the
+# issue-17 front end, came out with non-finite marginals at keyframe 110. With the issue-18
+# calibrated front end it completes (recovering the keyframes a fraction of a millisecond apart
+# with weak priors, as it warns); ATE 4.2 mm when this test was flipped.
 def test_isam2_completes_with_finite_output(tmp_path: Path) -> None:
     res = _run(tmp_path, ["isam2", "isam2_online"])
     _assert_finite_and_scored(res, "isam2")
@@ -115,7 +129,8 @@ def test_isam2_completes_with_finite_output(tmp_path: Path) -> None:
 @pytest.mark.xfail(
     strict=True,
     raises=(RuntimeError, SmootherError),
-    reason="issue 19: batch LM hits GTSAM's 'Indeterminate linear system' near b33 (same "
+    reason="issue 19: batch LM hits GTSAM's 'Indeterminate linear system' (near b79 with the "
+    "issue-18 front end; same "
     "keyframe spacing as isam2); the raw RuntimeError also escapes the CLI as a traceback",
 )
 def test_batch_completes_with_finite_output(tmp_path: Path) -> None:
