@@ -45,7 +45,10 @@ def test_result_shapes_and_flags(robot, rec) -> None:
     assert res.contact.all() and not res.slip.any(), "standing feet: all stance, no slip"
     assert np.allclose(np.linalg.norm(res.quat, axis=1), 1, atol=1e-12), "quaternions not unit"
     assert (res.step_time_s[1:] > 0).all(), "per-step compute time missing"
-    assert res.warnings == [], f"unexpected warnings {res.warnings}"
+    # The base sways from t = 0: no rest to calibrate on (issue 18), which is the one warning.
+    assert len(res.warnings) == 1 and res.warnings[0].startswith("calibration: no rest"), (
+        f"unexpected warnings {res.warnings}"
+    )
     cov = res.to_trajectory().covariances
     assert cov is not None and cov.shape == (n, 6, 6), "trajectory pose covariance missing"
 
