@@ -77,7 +77,11 @@ def test_noisy_isam2_beats_filter_and_batch_tracks_isam2(rocks_no_camera) -> Non
         n: ate(gt, cmp.trajectories[n], align="se3").stats["rmse"]
         for n in ("filter", "isam2", "batch")
     }
-    assert a["isam2"] <= 0.7 * a["filter"], (
+    # A smoother over the same measurements is not worse than the causal filter. The margin was
+    # 0.7x while the filter's fixed slip speed and noise levels suited this log badly (filter
+    # 12.5 mm, isam2 2.4 mm); with the issue-18 calibration and chi2 gate the filter gets 2.8 mm
+    # and isam2 2.5 mm, so only the ordering is a fact to assert.
+    assert a["isam2"] <= a["filter"], (
         f"isam2 ATE {a['isam2']:.4f} m vs filter {a['filter']:.4f} m"
     )
     # The issue's bound (batch <= isam2 + 5%) is checked on the 60-s runs in bench_backend. Here
