@@ -35,7 +35,7 @@ def speed_over(t_ns: np.ndarray, p: np.ndarray, span_s: float = 0.1) -> float:
 def peer_contact(rec: Any, legs: tuple[str, ...], cal: dict[str, Any]) -> np.ndarray:
     """(N_imu, L) stance flags: force hysteresis with the calibrated per-leg thresholds."""
     from muse_graph.frontend.contact import hysteresis
-    from muse_graph.frontend.pipeline import interp_columns
+    from muse_graph.frontend.resample import interp_columns
 
     feet = rec.feet
     fz = interp_columns(feet.t_ns, feet.fz[:, [feet.legs.index(g) for g in legs]], rec.imu.t_ns)
@@ -58,11 +58,11 @@ def run() -> dict[str, Any] | None:
         print("skipped: the Go1 log is not there (../shared/real/serow_go1/go1.csv)")
         return None
     from muse_graph.config import Config
-    from muse_graph.experiment import resolve_robot
     from muse_graph.frontend import FilterPipeline
     from muse_graph.metrics.ate import ate
     from muse_graph.metrics.trajectory import Trajectory
     from muse_graph.peers import run_gtsam_legged
+    from muse_graph.run.runner import resolve_robot
 
     cfg = Config()
     robot, rec = resolve_robot(cfg, load_go1(src))
