@@ -81,9 +81,7 @@ def test_noisy_isam2_beats_filter_and_batch_tracks_isam2(rocks_no_camera) -> Non
     # 0.7x while the filter's fixed slip speed and noise levels suited this log badly (filter
     # 12.5 mm, isam2 2.4 mm); with the issue-18 calibration and chi2 gate the filter gets 2.8 mm
     # and isam2 2.5 mm, so only the ordering is a fact to assert.
-    assert a["isam2"] <= a["filter"], (
-        f"isam2 ATE {a['isam2']:.4f} m vs filter {a['filter']:.4f} m"
-    )
+    assert a["isam2"] <= a["filter"], f"isam2 ATE {a['isam2']:.4f} m vs filter {a['filter']:.4f} m"
     # The issue's bound (batch <= isam2 + 5%) is checked on the 60-s runs in bench_backend. Here
     # both ATEs are ~8 mm and the Cauchy kernel's local minima move them by tenths of a mm
     # (batch reaches the lower cost), so 1 mm, the ground truth's own noise per axis, is allowed.
