@@ -54,6 +54,12 @@ def foot_speed(rec: Recording, robot: RobotModel, t: np.ndarray) -> np.ndarray:
 def one(seed: int, robot: RobotModel) -> dict[str, float]:
     """Figures of one seed (see the module docstring)."""
     rec = simulate("rocks_slippery_trot", duration=30.0, seed=seed).replace(camera=None)
+    return {"seed": seed, **figures(rec, robot)}
+
+
+def figures(rec: Recording, robot: RobotModel) -> dict[str, float]:
+    """ATE with slip on and off (m), per-event and per-sample slip precision / recall and the
+    event counts of one recording with labelled slips, at the front end's defaults."""
     assert rec.feet is not None and rec.feet.gt_slip is not None
     gt = Trajectory.from_groundtruth(rec)
     on = FilterPipeline(robot, FrontendConfig()).run(rec)
@@ -65,7 +71,6 @@ def one(seed: int, robot: RobotModel) -> dict[str, float]:
     p_ev, r_ev, n_p, n_t = event_precision_recall(on.slip, truth, speed, MIN_SPEED, TOL)
     p_s, r_s = precision_recall(on.slip, truth)
     return {
-        "seed": seed,
         "ate_on": float(ate(gt, on.to_trajectory(), align="se3").stats["rmse"]),
         "ate_off": float(ate(gt, off.to_trajectory(), align="se3").stats["rmse"]),
         "event_p": p_ev,

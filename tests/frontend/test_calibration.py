@@ -69,3 +69,24 @@ def test_event_precision_recall_counts_runs_above_the_speed() -> None:
     p, r, n_p, n_t = event_precision_recall(pred, truth, speed, 0.1)
     assert (n_p, n_t) == (2, 2), f"events: {n_p} predicted, {n_t} counted (expected 2, 2)"
     assert p == pytest.approx(0.5) and r == pytest.approx(0.5), (p, r)
+
+
+def test_per_event_slip_precision_and_recall_on_the_slippery_sheet(sim) -> None:
+    # Issue 18's acceptance: per-event precision >= 0.9 and recall >= 0.8 for slips faster than
+    # 0.1 m/s, at defaults, realism nominal; pooled over dev seeds 0-2 (per seed 0.92/1.00,
+    # 1.00/0.98, 0.87/0.97). Report seeds 1000-1019 (bench_slip_events): mean 0.93 / 0.98, with
+    # two seeds below 0.9 in precision (0.79, 0.38: fragmented flags on one leg).
+    from benchmarks.bench_slip_events import figures
+
+    robot = load_robot("aliengo")
+    hit_p = n_p = hit_t = n_t = 0.0
+    for seed in (0, 1, 2):
+        rec = sim("rocks_slippery_trot", duration=30.0, seed=seed).replace(camera=None)
+        f = figures(rec, robot)
+        hit_p += f["event_p"] * f["n_pred"]
+        n_p += f["n_pred"]
+        hit_t += f["event_r"] * f["n_counted"]
+        n_t += f["n_counted"]
+    assert n_t > 100, f"only {n_t:.0f} labelled slips above 0.1 m/s on three 30-s runs"
+    assert hit_p / n_p >= 0.9, f"per-event slip precision {hit_p / n_p:.3f} < 0.9"
+    assert hit_t / n_t >= 0.8, f"per-event slip recall {hit_t / n_t:.3f} < 0.8"
