@@ -90,3 +90,29 @@ def test_per_event_slip_precision_and_recall_on_the_slippery_sheet(sim) -> None:
     assert n_t > 100, f"only {n_t:.0f} labelled slips above 0.1 m/s on three 30-s runs"
     assert hit_p / n_p >= 0.9, f"per-event slip precision {hit_p / n_p:.3f} < 0.9"
     assert hit_t / n_t >= 0.8, f"per-event slip recall {hit_t / n_t:.3f} < 0.8"
+
+
+def test_dq_source_is_chosen_per_leg_by_its_noise_at_rest(sim) -> None:
+    import dataclasses
+
+    robot = load_robot("aliengo")
+    rec = sim("flat_trot", duration=8.0)
+    js = rec.joints
+    assert js.dq is not None
+    rng = np.random.default_rng(0)
+    # dq noise of 1 rad/s is far above the finite difference of q (encoder noise ~1e-3 rad
+    # low-passed at 25 Hz: a few 0.01 rad/s), so every leg must switch to the difference.
+    noisy = rec.replace(joints=dataclasses.replace(js, dq=js.dq + rng.normal(0, 1.0, js.dq.shape)))
+    cfg = Config().frontend
+    fr = FilterPipeline(robot, cfg).run(noisy)
+    assert set(fr.calibration["dq_source"].values()) == {"finite_difference"}, fr.calibration
+    # Without dq in the log there is only the difference.
+    none = FilterPipeline(robot, cfg).run(rec.replace(joints=dataclasses.replace(js, dq=None)))
+    assert set(none.calibration["dq_source"].values()) == {"finite_difference"}
+    # The chosen source's noise is the one in the leg covariance. Forced to the recording, it is
+    # the 1 rad/s noise linearly interpolated to the IMU stamps (its own clock under nominal
+    # realism): a (1 - a) mix of two draws has σ √(a² + (1 - a)²), √(2/3) = 0.82 on average.
+    forced = Config.model_validate({"frontend": {"leg_odometry": {"dq_source": "recording"}}})
+    fr_rec = FilterPipeline(robot, forced.frontend).run(noisy)
+    stds = fr_rec.calibration["joint_velocity_std_rad_s"]
+    assert all(0.72 < s < 0.92 for leg in stds.values() for s in leg), stds
