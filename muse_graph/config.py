@@ -337,10 +337,10 @@ class LegOdometryConfig(StrictModel):
 
     dq_source: Literal["auto", "recording", "finite_difference"] = Field(
         "auto",
-        description="joint velocity: auto chooses per leg the source with the smaller foot-velocity "
-        "noise at the calibration rest (the recording's dq, or filtered finite differences of q; "
-        "dq when no rest is found, finite differences without dq); reported in "
-        "settings.calibration.dq_source",
+        description="joint velocity: auto chooses per leg the source with the smaller "
+        "foot-velocity noise at the calibration rest (the recording's dq, or filtered finite "
+        "differences of q; dq when no rest is found, finite differences without dq); reported "
+        "in settings.calibration.dq_source",
     )
     dq_cutoff_hz: float = Field(
         25.0, gt=0, description="low-pass cutoff of the finite-difference joint velocity, Hz"
