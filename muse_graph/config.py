@@ -633,6 +633,14 @@ class BackendConfig(StrictModel):
     """GTSAM back end (DESIGN §5.6): keyframes, factors and smoothers."""
 
     keyframe_period: float = Field(0.1, gt=0, description="keyframe spacing on IMU samples, s")
+    keyframe_min_spacing: float = Field(
+        0.3,
+        gt=0,
+        le=1,
+        description="no two keyframes closer than this fraction of keyframe_period (an IMU "
+        "factor over a fraction of a millisecond next to a gap bridge is numerically "
+        "indeterminant); IMU gaps separated by a shorter burst are bridged as one",
+    )
     keyframes_at_contact: bool = Field(
         False, description="also place keyframes at contact changes (touch-down / lift-off)"
     )

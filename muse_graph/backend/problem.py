@@ -30,7 +30,7 @@ from muse_graph.backend.imu import (
     preintegrate,
     preintegration_params,
 )
-from muse_graph.backend.keyframes import imu_gaps, select_keyframes
+from muse_graph.backend.keyframes import gap_spans, select_keyframes
 from muse_graph.backend.measurements import (
     LegMeasurements,
     camera_at,
@@ -47,6 +47,18 @@ from muse_graph.track import FrontendTrack
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 
+# Factor classes by their role, for error messages (the leg factors are Python CustomFactors;
+# BetweenFactorPose3 is a gap bridge or a camera anchor's random walk).
+_FACTOR_NAMES = {
+    "CombinedImuFactor": "IMU",
+    "CustomFactor": "leg velocity",
+    "PriorFactorPose3": "prior",
+    "PriorFactorVector": "prior",
+    "PriorFactorConstantBias": "prior",
+    "BetweenFactorPose3": "gap bridge",
+    "BetweenFactorVector": "gap bridge",
+    "BetweenFactorConstantBias": "gap bridge",
+}
 UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 samples at 250 Hz)
 
 
@@ -111,6 +123,45 @@ class Problem:
         """Number of Python CustomFactors in the graph."""
         return sum(s.n_custom for s in self.steps)
 
+    def keyframe_factors(self, k: int) -> list[str]:
+        """Short names of the factors on keyframe k's X, V or B (steps k and k+1), e.g.
+        ['prior', 'IMU from x3', 'leg velocity', 'IMU to x5']."""
+        mine = {X(k), V(k), B(k)}
+        out: list[str] = []
+        for step in self.steps[max(k, 0) : k + 2]:
+            for i in range(step.factors.size()):
+                f = step.factors.at(i)
+                if f is None or not set(f.keys()) & mine:
+                    continue
+                name = _FACTOR_NAMES.get(type(f).__name__, type(f).__name__)
+                if name == "IMU":
+                    name = f"IMU to x{k + 1}" if step.k == k + 1 else f"IMU from x{k - 1}"
+                elif name == "gap bridge" and step.k == k + 1:
+                    name = f"gap bridge to x{k + 1}"
+                elif name == "gap bridge":
+                    name = f"gap bridge from x{k - 1}"
+                if name not in out:
+                    out.append(name)
+        return out
+
+    def has_imu_factor(self, k: int) -> bool:
+        """Whether keyframe k is linked to a neighbour by a preintegrated IMU factor."""
+        return any(n.startswith("IMU") for n in self.keyframe_factors(k))
+
+    def describe_keyframe(self, k: int) -> str:
+        """'keyframe 33 at t=2.599 s, 64.3 ms after keyframe 32 and 1.2 ms before keyframe
+        34; factors: gap bridge from x32, leg velocity, IMU to x34'."""
+        if not 0 <= k < self.kf_t_ns.size:
+            return f"keyframe {k}"
+        text = f"keyframe {k} at t={self.time_s(k):.3f} s"
+        if k > 0:
+            dt = float(self.kf_t_ns[k] - self.kf_t_ns[k - 1]) * 1e-9
+            text += f", {dt * 1e3:.1f} ms after keyframe {k - 1}"
+        if k + 1 < self.kf_t_ns.size:
+            dt = float(self.kf_t_ns[k + 1] - self.kf_t_ns[k]) * 1e-9
+            text += f" and {dt * 1e3:.1f} ms before keyframe {k + 1}"
+        return text + "; factors: " + (", ".join(self.keyframe_factors(k)) or "none")
+
     def describe_key(self, key: int) -> str:
         """'x4 (keyframe 4 at t=0.400 s)' for a GTSAM key."""
         sym = gtsam.Symbol(key)
@@ -125,7 +176,8 @@ class Problem:
 @dataclass(frozen=True, eq=False)
 class _Inputs:
     """What the step builders read. imu: in the base frame; kf (K,) IMU indices of the
-    keyframes, kf_t (K,) their times, ns; gap_starts: IMU indices that start a gap; T_b_c (4, 4);
+    keyframes, kf_t (K,) their times, ns; bridged: {first: last IMU index} of each bridged gap
+    span (:func:`~muse_graph.backend.keyframes.gap_spans`); T_b_c (4, 4);
     track: the front end's track at its own rate; at_imu, at_kf: the same at the IMU stamps and
     at the keyframes (nearest sample, resampled once here)."""
 
@@ -135,7 +187,7 @@ class _Inputs:
     params: gtsam.PreintegrationCombinedParams
     kf: NDArray[np.intp]
     kf_t: I64
-    gap_starts: set[int]
+    bridged: dict[int, int]
     T_b_c: F64
     track: FrontendTrack | None
     at_imu: FrontendTrack | None
@@ -176,12 +228,12 @@ def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> 
     params = preintegration_params(noise, rec.meta.gravity, cfg.imu.integration_sigma)
     at_imu = None if track is None else track.at(imu.t_ns)
     contact = at_imu.contact if cfg.keyframes_at_contact and at_imu is not None else None
-    kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, gap_s=cfg.imu.gap_s)
-    gap_starts = set(imu_gaps(imu.t_ns, cfg.imu.gap_s).tolist())
+    frac = cfg.keyframe_min_spacing
+    kf = select_keyframes(imu.t_ns, cfg.keyframe_period, contact, cfg.imu.gap_s, frac)
+    min_ns = frac * round(cfg.keyframe_period * 1e9)
+    bridged = dict(gap_spans(imu.t_ns, cfg.imu.gap_s, min_ns))
     at_kf = None if at_imu is None else at_imu.rows(kf)
-    return _Inputs(
-        cfg, imu, noise, params, kf, imu.t_ns[kf], gap_starts, T_b_c, track, at_imu, at_kf
-    )
+    return _Inputs(cfg, imu, noise, params, kf, imu.t_ns[kf], bridged, T_b_c, track, at_imu, at_kf)
 
 
 def _level_by_gravity(imu: BaseImu) -> F64:
@@ -286,7 +338,7 @@ def _motion(
     predicted state of keyframe k and the preintegration (None across a gap)."""
     kf, kf_t = inp.kf, inp.kf_t
     i0, i1 = int(kf[k - 1]), int(kf[k])
-    if i0 in inp.gap_starts and i1 == i0 + 1:
+    if inp.bridged.get(i0) == i1:
         dt = float(kf_t[k] - kf_t[k - 1]) * 1e-9
         legs_gap = leg_motion(inp.track, int(kf_t[k - 1]), int(kf_t[k]))
         R = None if inp.at_kf is None else inp.at_kf.R_wb

@@ -94,17 +94,23 @@ class SmootherResult:
 
     def to_trajectory(self, keyframes_only: bool = False) -> Trajectory:
         """The estimate as a metrics Trajectory: the IMU-rate trajectory, or only the keyframes
-        (then with 6x6 world-frame pose covariances when they were computed)."""
+        (then with 6x6 world-frame pose covariances when they were computed; keyframes whose
+        covariance GTSAM could not compute, NaN with a warning, are left out so that a finished
+        solve is never lost to its covariances)."""
         from muse_graph.metrics import Trajectory
 
         if keyframes_only:
             kf = self.keyframes
+            rows = np.arange(kf.t_ns.size)
+            if kf.cov_pose is not None:
+                rows = np.flatnonzero(np.isfinite(kf.cov_pose).reshape(rows.size, -1).all(axis=1))
+            cov = None if kf.cov_pose is None else kf.cov_pose[rows]
             return Trajectory(
-                kf.t_ns,
-                kf.position,
-                kf.quat,
-                velocities=kf.velocity,
-                covariances=kf.cov_pose,
+                kf.t_ns[rows],
+                kf.position[rows],
+                kf.quat[rows],
+                velocities=kf.velocity[rows],
+                covariances=cov,
                 name=self.name,
             )
         return Trajectory(

@@ -78,10 +78,14 @@ def _failure(problem: Problem, err: Exception, where: str) -> tuple[int | None, 
     if key is None:
         return None, f"{where}: GTSAM failed: {str(err).strip().splitlines()[0]}"
     k = int(gtsam.Symbol(key).index())
-    return k, (
-        f"{where}: indeterminant system near {problem.describe_key(key)}; keys "
-        f"x{k}, v{k}, b{k} are not constrained by the measurements"
-    )
+    sym = gtsam.Symbol(key).string()
+    if chr(gtsam.Symbol(key).chr()) == "o":
+        return k, f"{where}: indeterminant system near {problem.describe_key(key)}"
+    head = f"{where}: indeterminant system near {sym} ({problem.describe_keyframe(k)})"
+    if problem.has_imu_factor(k):
+        # The IMU factor constrains all 15 dof: the system is ill-conditioned, not unobserved.
+        return k, f"{head}: numerically ill-conditioned (stiff IMU factor next to weak ones)"
+    return k, f"{head}: keys x{k}, v{k}, b{k} are not constrained by the measurements"
 
 
 def hold_linearization_point(
@@ -337,7 +341,7 @@ def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> S
     covs = None
     if cfg.covariances:
         covs = {
-            k: (marg.marginalCovariance(X(k)), marg.marginalCovariance(V(k)))
+            k: _marginals(marg.marginalCovariance, k, warnings, "batch")
             for k in range(len(problem.steps))
         }
     elapsed = time.perf_counter() - t

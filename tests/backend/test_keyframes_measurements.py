@@ -6,7 +6,7 @@ import gtsam
 import numpy as np
 
 from muse_graph.backend import pose_cov_to_world
-from muse_graph.backend.keyframes import select_keyframes
+from muse_graph.backend.keyframes import gap_spans, select_keyframes
 from muse_graph.backend.measurements import camera_at, leg_velocity_at
 from muse_graph.geometry import rot_to_rotvec, rotvec_to_rot
 from muse_graph.recording import CameraStream
@@ -34,6 +34,36 @@ def test_gap_forces_keyframes_on_both_sides() -> None:
     t = np.concatenate([T_IMU[:100], T_IMU[150:]])  # 0.2 s missing after sample 99
     kf = select_keyframes(t, 0.1, gap_s=0.05)
     assert 99 in kf and 100 in kf, "both samples around the gap must be keyframes"
+
+
+def _bursty_times() -> np.ndarray:
+    """2 s at 100 Hz where every 0.2 s a 0.16-s gap is followed by a burst of 6 samples within
+    1.5 ms (the real iCub log's pattern), ns."""
+    t: list[int] = []
+    for c in range(10):
+        t0 = c * 200_000_000
+        t.extend(t0 + np.arange(6) * 300_000)  # the stale burst after the gap
+        t.extend(t0 + 10_000_000 + np.arange(4) * 10_000_000)  # 40 ms of regular samples
+    return np.asarray(t, dtype=np.int64)
+
+
+def test_keyframes_keep_the_minimum_spacing_on_bursty_timing() -> None:
+    t = _bursty_times()
+    kf = select_keyframes(t, 0.1, gap_s=0.05)
+    spacing = np.diff(t[kf]) * 1e-9
+    assert spacing.min() >= 0.03 - 1e-12, f"keyframes {spacing.min() * 1e3:.2f} ms apart"
+    for i0, i1 in gap_spans(t, 0.05, 0.03e9):
+        assert i0 in kf and i1 in kf, f"bridged span {i0}..{i1} must end on keyframes"
+
+
+def test_gaps_separated_by_a_short_burst_are_one_span() -> None:
+    # Gap, then 3 samples within 1 ms, then another gap: bridged as one span over the burst.
+    t = np.concatenate(
+        [T_IMU[:50], 400_000_000 + np.arange(3) * 500_000, 700_000_000 + T_IMU[:50]]
+    ).astype(np.int64)
+    assert gap_spans(t, 0.05, 0.03e9) == [(49, 53)], "one span from sample 49 to 53"
+    kf = select_keyframes(t, 0.1, gap_s=0.05)
+    assert not {50, 51, 52} & set(kf.tolist()), "no keyframe inside the merged span"
 
 
 def _legs(

@@ -6,9 +6,9 @@ gives the ground truth. What holds today (measured at the commit that added this
 - the filter completes with finite output, but its ATE is 0.929 m for a robot that never takes
   a step (issue 18: absolute contact/slip thresholds flag "only slipping" for 9.5 of 20 s);
 - fixed_lag completes, ATE 0.0133 m;
-- isam2 stops at t = 2.6 s with "indeterminant system near x33" and batch with GTSAM's raw
-  "Indeterminate linear system" RuntimeError (issue 19: keyframes a fraction of a millisecond
-  apart after the log's timing gaps).
+- isam2 and batch complete (issue 19: keyframes at least 30 ms apart; before, keyframes a
+  fraction of a millisecond apart after the log's timing gaps stopped both at t = 2.6 s),
+  ATE 0.013 m, pose NEES 0.89; the 5-mm target is a strict xfail.
 
 The bug-documenting values are stated here, not asserted; the targets of issues 18 and 19 are
 strict xfails, so they flip to failures (to be turned into plain tests) when fixed.
@@ -98,24 +98,49 @@ def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResu
     _assert_finite_and_scored(filter_run, "fixed_lag")
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=SmootherError,
-    reason="issue 19: iSAM2 stops at t=2.6 s, 'indeterminant system near x33', on keyframes "
-    "a fraction of a millisecond apart after the log's timing gaps",
-)
-def test_isam2_completes_with_finite_output(tmp_path: Path) -> None:
+def test_isam2_completes_and_is_accurate(tmp_path: Path) -> None:
+    # Keyframes >= 30 ms apart (issue 19) run through the log's bursts and 38 gaps. ATE
+    # measured 0.0130 m, pose NEES 0.89 (6 dof) with the filter at 0.93 m: a robot that
+    # stands still with a 7-cm CoM sway must be located to well within the sway.
     res = _run(tmp_path, ["isam2", "isam2_online"])
-    _assert_finite_and_scored(res, "isam2")
+    ate = _assert_finite_and_scored(res, "isam2")
     _assert_finite_and_scored(res, "isam2_online")
+    assert ate <= 0.02, f"isam2 ATE {ate:.4f} m > 2 cm on the real iCub standing"
+    nees = res.metrics["estimators"]["isam2"]["nees_mean"]
+    assert nees is not None and 0.1 < nees < 12, f"isam2 pose NEES {nees} (6 dof)"
 
 
 @pytest.mark.xfail(
     strict=True,
-    raises=(RuntimeError, SmootherError),
-    reason="issue 19: batch LM hits GTSAM's 'Indeterminate linear system' near b33 (same "
-    "keyframe spacing as isam2); the raw RuntimeError also escapes the CLI as a traceback",
+    reason="issue 19 target: isam2 ATE <= 5 mm (the GTSAM peer: 3.6 mm); 13 mm today, the "
+    "leg factors inflated x1000 where the filter flags slip (issue 18)",
 )
-def test_batch_completes_with_finite_output(tmp_path: Path) -> None:
+def test_isam2_ate_meets_the_issue_19_target(tmp_path: Path) -> None:
+    res = _run(tmp_path, ["isam2"])
+    ate = res.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]
+    assert ate <= 0.005, f"isam2 ATE {ate:.4f} m > 5 mm"
+
+
+def test_batch_completes_and_is_accurate(tmp_path: Path) -> None:
     res = _run(tmp_path, ["batch"])
-    _assert_finite_and_scored(res, "batch")
+    ate = _assert_finite_and_scored(res, "batch")
+    assert ate <= 0.02, f"batch ATE {ate:.4f} m > 2 cm on the real iCub standing"
+
+
+def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
+    # With the old spacing (keyframes 1.2 ms apart after a gap) and no recovery, iSAM2 stops;
+    # the message names the keyframe's factors and spacing, never "not constrained" when an
+    # IMU factor is there.
+    cfg = config_from_dict(
+        {
+            "dataset": {"path": str(DATA)},
+            "estimators": ["isam2"],
+            "outputs": {"figures": False},
+            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+        }
+    )
+    with pytest.raises(SmootherError) as err:
+        run_experiment(cfg, out=tmp_path / "run", quiet=True)
+    msg = str(err.value)
+    assert "not constrained" not in msg, msg
+    assert "IMU to x" in msg and "ms before keyframe" in msg, msg
