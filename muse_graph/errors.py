@@ -19,3 +19,8 @@ class ConfigError(MuseGraphError):
 
 class RobotError(MuseGraphError):
     """A robot model cannot be built or does not match the recording's joints."""
+
+
+class EstimatorError(MuseGraphError):
+    """An estimator failed on this data in a way its own module did not name (e.g. a raw GTSAM
+    RuntimeError): the message says which estimator and GTSAM's first line."""

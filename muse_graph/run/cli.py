@@ -9,6 +9,8 @@ import typer
 
 from muse_graph.errors import ConfigError
 
+PARTIAL_EXIT_CODE = 3  # some estimators failed, the others' results are written
+
 
 def run_cmd(
     config: Annotated[
@@ -32,7 +34,8 @@ def run_cmd(
         bool, typer.Option("--help-config", help="Print every config key with its default.")
     ] = False,
 ) -> None:
-    """Run the configured estimators on a recording and write a results folder."""
+    """Run the configured estimators on a recording and write a results folder (exit 3 when
+    some estimators failed and the others' results were written)."""
     if help_config:
         from muse_graph.config_docs import config_reference
 
@@ -42,7 +45,14 @@ def run_cmd(
         raise ConfigError("run needs a CONFIG file (or --help-config)")
     from muse_graph.run.experiment import run_experiment
 
-    run_experiment(config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet)
+    res = run_experiment(
+        config, data=data, out=out, overrides=overrides or [], force=force, quiet=quiet
+    )
+    if res.failures:
+        # A partial run: the others' results are written, each failure is one line, exit 3.
+        for name, reason in res.failures.items():
+            typer.echo(f"error: {name}: {reason}", err=True)
+        raise typer.Exit(PARTIAL_EXIT_CODE)
 
 
 def compare_cmd(

@@ -19,7 +19,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from muse_graph.config import PEER_KINDS, Config, load_config
-from muse_graph.errors import ConfigError, DataError
+from muse_graph.errors import ConfigError, DataError, EstimatorError, MuseGraphError
 from muse_graph.metrics import Trajectory
 from muse_graph.recording import Meta, Recording, transform_to_yaml
 from muse_graph.run.evaluation import score, settings
@@ -32,7 +32,9 @@ from muse_graph.run.results import (
     write_metrics,
 )
 from muse_graph.run.runner import (
+    Estimates,
     EstimatorRun,
+    failure_reason,
     needs_filter,
     resolve_robot,
     run_estimators,
@@ -77,6 +79,12 @@ class RunResult:
     def warnings(self) -> list[str]:
         """The warnings of metrics.json."""
         return list(self.metrics["warnings"])
+
+    @property
+    def failures(self) -> dict[str, str]:
+        """Estimators that failed while others succeeded: name -> one-line reason (empty for a
+        complete run; ``muse-graph run`` then exits 3)."""
+        return dict(self.metrics.get("failures") or {})
 
 
 # ---- input -------------------------------------------------------------------------------------
@@ -257,13 +265,17 @@ def run_experiment(
             rec = load_input(cfg, data, config_path.parent if config_path else None, input_notes)
         rec, check_notes = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
         robot, rec = resolve_robot(cfg, rec)
-        est = run_estimators(rec, cfg, robot=robot, step=step)
+        # A smoother or peer that fails leaves the others' results (a partial run, exit 3);
+        # when nothing succeeded the run stops with that error and writes no folder.
+        est = run_estimators(rec, cfg, robot=robot, step=step, keep_going=True)
+        _raise_if_nothing_succeeded(est)
+        failures = {n: failure_reason(e) for n, e in est.errors.items()}
         runs, fr, warnings = est.runs, est.filter, est.warnings
         step("evaluating")
         per, aligned, bands, eval_warnings = evaluate(cfg, rec, runs)
         warnings = list(dict.fromkeys([*input_notes, *check_notes, *warnings, *eval_warnings]))
         doc = metrics_document(
-            rec.meta.sequence, rec.duration_s, settings(cfg.evaluation), warnings, per
+            rec.meta.sequence, rec.duration_s, settings(cfg.evaluation), warnings, per, failures
         )
         trajectories = {n: r.trajectory for n, r in runs.items()}
         step("writing results")
@@ -303,6 +315,17 @@ def run_experiment(
             err.print("[yellow]warning:[/yellow]", escape(w))
         console.print(f"results written to [bold]{out}[/bold]")
     return result
+
+
+def _raise_if_nothing_succeeded(est: Estimates) -> None:
+    """Re-raise the first estimator failure when no estimator produced a trajectory (a user
+    error as itself, anything else as one line)."""
+    if est.runs or not est.errors:
+        return
+    name, exc = next(iter(est.errors.items()))
+    if isinstance(exc, MuseGraphError):
+        raise exc
+    raise EstimatorError(f"{name}: {failure_reason(exc)}") from exc
 
 
 def _n_stages(cfg: Config) -> int:

@@ -38,7 +38,14 @@ ESTIMATOR_METRIC_KEYS: tuple[str, ...] = (
     "realtime_factor",
     "compile_s",
 )
-TOP_LEVEL_KEYS: tuple[str, ...] = ("sequence", "duration_s", "settings", "warnings", "estimators")
+TOP_LEVEL_KEYS: tuple[str, ...] = (
+    "sequence",
+    "duration_s",
+    "settings",
+    "warnings",
+    "estimators",
+    "failures",
+)
 
 
 def default_out_dir(config_path: Path | None, now: _dt.datetime | None = None) -> Path:
@@ -110,8 +117,11 @@ def metrics_document(
     settings: Mapping[str, Any],
     warnings: Sequence[str],
     estimators: Mapping[str, Mapping[str, float | None]],
+    failures: Mapping[str, str] | None = None,
 ) -> dict[str, Any]:
-    """The ``metrics.json`` document, with every documented per-estimator key (null if unknown).
+    """The ``metrics.json`` document, with every documented per-estimator key (null if unknown)
+    and ``failures``: estimator name -> one-line reason of each estimator that failed while
+    others succeeded (a partial run, exit code 3; empty for a complete run).
 
     Raises ValueError for a per-estimator key that is not documented (a programming error).
     """
@@ -127,6 +137,7 @@ def metrics_document(
         "settings": dict(settings),
         "warnings": list(warnings),
         "estimators": per,
+        "failures": dict(failures or {}),
     }
     return dict(_clean(doc))
 

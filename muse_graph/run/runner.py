@@ -55,13 +55,14 @@ class Estimates:
     runs: name -> EstimatorRun, in ESTIMATORS order. filter: the front end's full result when
     it ran (also when not listed: the smoothers and peers use it). warnings: the estimators'
     warnings, each once. failures: name -> one-line error of an estimator that failed (only with
-    ``keep_going``).
+    ``keep_going``); errors: name -> that exception.
     """
 
     runs: dict[str, EstimatorRun] = field(default_factory=dict)
     filter: FilterResult | None = None
     warnings: list[str] = field(default_factory=list)
     failures: dict[str, str] = field(default_factory=dict)
+    errors: dict[str, BaseException] = field(default_factory=dict)
 
     @property
     def trajectories(self) -> dict[str, Trajectory]:
@@ -190,6 +191,7 @@ def _guard(
             raise
         for n in names:
             out.failures[n] = one_line(exc)
+            out.errors[n] = exc
         return
     out.runs.update(runs)
 
@@ -301,3 +303,12 @@ def one_line(exc: BaseException) -> str:
     """'ErrorType: first line of the message', at most 200 characters."""
     text = str(exc).strip().splitlines()
     return f"{type(exc).__name__}: {text[0] if text else ''}"[:200]
+
+
+def failure_reason(exc: BaseException) -> str:
+    """A failed estimator's reason for metrics.json and ``error: <name>: …``: a user error's
+    own first line; for anything else (a raw GTSAM RuntimeError) its type and first line."""
+    if isinstance(exc, MuseGraphError):
+        text = str(exc).strip().splitlines()
+        return text[0] if text else type(exc).__name__
+    return one_line(exc)

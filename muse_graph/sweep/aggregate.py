@@ -5,6 +5,8 @@
 - ``table.csv`` / ``table.md``: grouped over seeds by (recording, swept values, estimator): n and,
   per metric, mean, sample std (n - 1 in the denominator; empty for n = 1), min and max.
   Null metrics (not computed) are left out of the statistics; n counts the runs that have one.
+  An estimator that failed in a partial run (exit 3: the others' results are kept) is a row
+  without metrics; the tables count it in ``failed`` (table.md: "n (k failed)").
 """
 
 from __future__ import annotations
@@ -66,6 +68,20 @@ def collect_rows(
             }
             row.update({m: values.get(m) for m in metrics})
             rows.append(row)
+        for name in docs[p.run_id].get("failures") or {}:
+            # A partial run's failed estimator: a row without metrics, counted as failed.
+            if estimators is not None and name not in estimators:
+                continue
+            row = {
+                "run_id": p.run_id,
+                "recording": p.recording,
+                "seed": p.seed,
+                "params": dict(p.params),
+                "estimator": name,
+                "failed": True,
+            }
+            row.update(dict.fromkeys(metrics))
+            rows.append(row)
     return rows
 
 
@@ -98,6 +114,7 @@ def summarize(
             "params": dict(first["params"]),
             "estimator": first["estimator"],
             "n": len(members),
+            "failed": sum(bool(m.get("failed")) for m in members),
             "seeds": [m["seed"] for m in members if m["seed"] is not None],
         }
         for m in metrics:
@@ -137,11 +154,13 @@ def table_csv(
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     stat_cols = [f"{m}_{s}" for m in metrics for s in STATS]
-    w.writerow(["recording", *swept, "estimator", "n", *stat_cols])
+    w.writerow(["recording", *swept, "estimator", "n", *stat_cols, "failed"])
     for r in summary:
         params = [value_text(r["params"].get(k)) for k in swept]
         w.writerow(
-            [r["recording"], *params, r["estimator"], r["n"]] + [_cell(r[c]) for c in stat_cols]
+            [r["recording"], *params, r["estimator"], r["n"]]
+            + [_cell(r[c]) for c in stat_cols]
+            + [r.get("failed", 0)]
         )
     return buf.getvalue()
 
@@ -178,7 +197,9 @@ def summary_cells(
     body = []
     for r in summary:
         cells = [str(r["recording"]), *(value_text(r["params"].get(k)) for k in swept)]
-        cells += [str(r["estimator"]), str(r["n"])]
+        failed = int(r.get("failed", 0))
+        # Partial runs' failed estimators count in n, without metrics: said in the cell.
+        cells += [str(r["estimator"]), f"{r['n']} ({failed} failed)" if failed else str(r["n"])]
         for m in metrics:
             mean, std = r[f"{m}_mean"], r[f"{m}_std"]
             spec = _spec(m)

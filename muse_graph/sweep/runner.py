@@ -105,7 +105,7 @@ def execute_run(run_id: str, config: dict[str, Any], run_dir: str) -> RunOutcome
         cfg = config_from_dict(config)
         # A folder without metrics.json is no finished run (runs appear atomically): replace it.
         force = out.exists()
-        run_experiment(cfg, out=out, quiet=True, force=force, recording=_recording(cfg))
+        res = run_experiment(cfg, out=out, quiet=True, force=force, recording=_recording(cfg))
     except ConfigError as exc:
         # Another process of a concurrent sweep finished the same run first: not a failure.
         if is_finished(out):
@@ -113,4 +113,8 @@ def execute_run(run_id: str, config: dict[str, Any], run_dir: str) -> RunOutcome
         return outcome("failed", _one_line(exc))
     except Exception as exc:
         return outcome("failed", _one_line(exc))
+    if res.failures:
+        # A partial run (exit 3 from the CLI) counts as failed; its folder and metrics stay.
+        reasons = "; ".join(f"{n}: {r}" for n, r in res.failures.items())
+        return outcome("failed", f"partial run: {reasons}")
     return outcome("done")

@@ -30,7 +30,14 @@ DESIGN_KEYS = {
 
 def test_metric_keys_are_design_keys() -> None:
     assert set(ESTIMATOR_METRIC_KEYS) == DESIGN_KEYS, "per-estimator keys must be DESIGN §6's"
-    assert set(TOP_LEVEL_KEYS) == {"sequence", "duration_s", "settings", "warnings", "estimators"}
+    assert set(TOP_LEVEL_KEYS) == {
+        "sequence",
+        "duration_s",
+        "settings",
+        "warnings",
+        "estimators",
+        "failures",
+    }, "DESIGN §6 keys plus failures (issue 19: partial runs)"
 
 
 def test_default_out_dir_names_config_and_time() -> None:
@@ -82,7 +89,7 @@ def test_metrics_document_fills_every_key_and_nulls_non_finite(tmp_path: Path) -
         ["w1"],
         {"filter": {"ate_trans_rmse_m": 0.25, "nees_mean": float("nan"), "runtime_s": 0.5}},
     )
-    assert list(doc) == ["sequence", "duration_s", "settings", "warnings", "estimators"]
+    assert list(doc) == ["sequence", "duration_s", "settings", "warnings", "estimators", "failures"]
     f = doc["estimators"]["filter"]
     assert set(f) == DESIGN_KEYS, "every documented key, no other"
     assert f["ate_trans_rmse_m"] == 0.25 and f["nees_mean"] is None and f["drift_pct"] is None

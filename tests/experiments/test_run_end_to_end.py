@@ -61,7 +61,8 @@ def test_folder_layout(run: RunResult) -> None:
 
 def test_metrics_json_has_exactly_the_documented_keys(run: RunResult) -> None:
     doc = json.loads((run.out_dir / "metrics.json").read_text())
-    assert set(doc) == {"sequence", "duration_s", "settings", "warnings", "estimators"}
+    assert set(doc) == {"sequence", "duration_s", "settings", "warnings", "estimators", "failures"}
+    assert doc["failures"] == {}, "a complete run records no failed estimator"
     assert doc["duration_s"] == pytest.approx(10.0, abs=0.01), "IMU span of the 10 s recording"
     assert list(doc["estimators"]) == ALL, "every configured estimator, in DESIGN order"
     for name, m in doc["estimators"].items():

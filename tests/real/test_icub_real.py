@@ -16,7 +16,11 @@ strict xfails, so they flip to failures (to be turned into plain tests) when fix
 
 from __future__ import annotations
 
+import json
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -144,3 +148,47 @@ def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
     msg = str(err.value)
     assert "not constrained" not in msg, msg
     assert "IMU to x" in msg and "ms before keyframe" in msg, msg
+
+
+def test_a_run_keeps_the_estimators_that_succeeded(tmp_path: Path) -> None:
+    # A real failure only iSAM2 cannot take: keyframes 1.2 ms apart after a gap, no recovery
+    # (iSAM2's Cholesky fails; the filter never sees keyframes). Exit 3, the filter's
+    # results written, the failure in metrics.json and as one line on stderr.
+    cfg = tmp_path / "partial.yaml"
+    cfg.write_text(
+        f"dataset: {{path: {DATA}}}\n"
+        "estimators: [filter, isam2]\n"
+        "outputs: {figures: false}\n"
+        "backend: {keyframe_min_spacing: 0.001, recover: false}\n"
+    )
+    out = tmp_path / "run"
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root), "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "muse_graph.cli", "run", str(cfg), "--out", str(out), "--quiet"],
+        capture_output=True, text=True, env=env, timeout=600, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 3, f"exit {proc.returncode}, stderr: {proc.stderr[-500:]}"
+    assert "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("error: ")]
+    assert len(errors) == 1 and errors[0].startswith("error: isam2: iSAM2 update"), errors
+    doc = json.loads((out / "metrics.json").read_text())
+    assert list(doc["failures"]) == ["isam2"], doc["failures"]
+    assert doc["failures"]["isam2"] in errors[0], "metrics.json records the same one line"
+    assert list(doc["estimators"]) == ["filter"], "only the estimator that succeeded is scored"
+    assert (out / "trajectories" / "filter.tum").stat().st_size > 0, "filter trajectory kept"
+    assert not (out / "trajectories" / "isam2.tum").exists(), "no trajectory for the failure"
+
+
+def test_a_run_where_every_estimator_fails_leaves_no_folder(tmp_path: Path) -> None:
+    cfg = config_from_dict(
+        {
+            "dataset": {"path": str(DATA)},
+            "estimators": ["isam2"],
+            "outputs": {"figures": False},
+            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+        }
+    )
+    with pytest.raises(SmootherError, match="indeterminant system near"):
+        run_experiment(cfg, out=tmp_path / "run", quiet=True)
+    assert not (tmp_path / "run").exists(), "nothing succeeded: no folder (as before)"

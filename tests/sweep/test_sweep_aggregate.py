@@ -120,3 +120,18 @@ def test_lines_split_by_other_keys_but_not_tied_ones() -> None:
     (ax,) = plot_sweep(fig, s, ["ate_trans_rmse_m"], KEY, ["frontend.camera"])
     labels = sorted(str(line.get_label()) for line in ax.get_lines())
     assert labels == ["MUSE filter, camera=false", "MUSE filter, camera=true"], labels
+
+
+def test_a_failed_estimator_of_a_partial_run_is_counted_and_said() -> None:
+    rows = [
+        row(0.1, 0, "isam2", 0.010),
+        {**row(0.1, 1, "isam2", None), "failed": True},  # isam2 failed in seed 1's partial run
+    ]
+    s = summarize(rows, [KEY], ["ate_trans_rmse_m"])
+    assert s[0]["n"] == 2 and s[0]["failed"] == 1, s[0]
+    assert s[0]["ate_trans_rmse_m_mean"] == 0.010, "the failed run has no metric to average"
+    md = table_markdown(s, [KEY], ["ate_trans_rmse_m"]).splitlines()
+    assert md[2] == "| flat_trot | 0.1 | isam2 | 2 (1 failed) | 0.010 |", md[2]
+    csv_lines = table_csv(s, [KEY], ["ate_trans_rmse_m"]).splitlines()
+    last = dict(zip(csv_lines[0].split(","), csv_lines[1].split(","), strict=True))
+    assert last["failed"] == "1", last
