@@ -612,6 +612,14 @@ class BackendIsam2Config(StrictModel):
         description="relinearize variables whose delta exceeds this (larger values leave the "
         "final estimate short of the batch optimum; why 1e-3: BENCHMARKS.md §D.6)",
     )
+    relinearize_threshold_position: float | None = Field(
+        0.05,
+        gt=0,
+        description="iSAM2 only: relinearize a pose only when its position moved more than "
+        "this, m (rotations, velocities, biases keep relinearize_threshold): gyro-only yaw "
+        "shifts every old position a little, which otherwise re-linearizes the whole chain "
+        "and makes the per-keyframe cost grow with the run; null: one threshold for all",
+    )
     relinearize_skip: int = Field(
         10, ge=1, description="check relinearization every N updates (1: every update, slower)"
     )

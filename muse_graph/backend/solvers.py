@@ -36,6 +36,7 @@ T = TypeVar("T")
 
 _SYMBOL = re.compile(r"\(Symbol: ([a-zA-Z])(\d+)\)")
 MAX_RECOVERIES = 5
+YAW_THRESHOLD_FACTOR = 10.0
 
 
 def indeterminant_key(err: Exception) -> int | None:
@@ -110,6 +111,9 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
     leave the window."""
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
+    pos = cfg.isam2.relinearize_threshold_position
+    if pos is not None and not fixed_lag:
+        p.setRelinearizeThreshold(_threshold_map(cfg.isam2.relinearize_threshold, pos))
     p.relinearizeSkip = cfg.isam2.relinearize_skip
     if fixed_lag:
         p.relinearizeSkip = cfg.fixed_lag_relinearize_skip
@@ -118,6 +122,24 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
         p.setFactorization(cfg.isam2.factorization.upper())
         p.setOptimizationParams(gtsam.ISAM2GaussNewtonParams(cfg.isam2.wildfire_threshold))
     return p
+
+
+def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
+    """Per-variable relinearization thresholds: ``thr`` on every tangent component except the
+    positions of X (Pose3: [rot, trans]) and of camera anchors O, which get ``pos`` m.
+
+    Absolute yaw is observed only through the gyro, so a small heading correction late in a
+    run moves every earlier position by (angle × distance from the start): on a 2-min
+    long_trot, 1500 of 3600 variables exceeded 1e-3 m at each relinearization check and the
+    per-keyframe cost grew 7.7× from the first to the last 20 s. The factors are nearly linear
+    in position (IMU, leg velocity, bridges), so re-linearizing them for a mm shift buys
+    nothing; rotations, velocities and biases keep ``thr``. Every key character the graph uses
+    needs an entry (GTSAM looks each one up unchecked)."""
+    m = gtsam.ISAM2ThresholdMap()
+    pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
+    for c, vec in (("x", pose), ("o", pose), ("v", np.full(3, thr)), ("b", np.full(6, thr))):
+        m.insert((c, vec))
+    return m
 
 
 def with_recovery(
