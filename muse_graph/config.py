@@ -11,7 +11,14 @@ from pathlib import Path
 from typing import Any, Literal, get_args
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from muse_graph.errors import ConfigError
 
@@ -43,6 +50,15 @@ _Yaml12FloatLoader.add_implicit_resolver(
     ),
     list("-+0123456789."),
 )
+
+
+def yaml_error_line(exc: yaml.YAMLError) -> str:
+    """One line for a YAML parser error: where and what (the parser's own text spans 8 lines)."""
+    mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+    problem = getattr(exc, "problem", None) or getattr(exc, "context", None) or type(exc).__name__
+    if mark is None:
+        return str(problem)
+    return f"line {mark.line + 1}, column {mark.column + 1}: {problem}"
 
 
 def yaml_load(text: str) -> Any:
@@ -95,6 +111,11 @@ class SimulateConfig(StrictModel):
         None, gt=0, description="length of the recording, s; default: the scenario's own length"
     )
     noise: bool = Field(True, description="false makes every sensor ideal (no noise, bias, drift)")
+    realism: Literal["off", "nominal", "harsh"] = Field(
+        "nominal",
+        description="simulator realism (issue 16): off (the estimators' own model, ideal clocks), "
+        "nominal or harsh; single effects by name under options (see simulate --help)",
+    )
     options: dict[str, Any] = Field(
         default_factory=dict,
         description="further simulator options by name, e.g. {slippery_start: 1.5} "
@@ -138,6 +159,34 @@ class DatasetConfig(StrictModel):
         description="sort a stream whose timestamps go backwards (false: stop naming the stream "
         "and index)",
     )
+    start_s: float | None = Field(
+        None,
+        ge=0,
+        description="keep only samples from this time on, seconds from the recording's first "
+        "stamp (applied before every check, so a log can start at its rest), s",
+    )
+    end_s: float | None = Field(
+        None,
+        gt=0,
+        description="keep only samples before this time, seconds from the recording's first "
+        "stamp, s",
+    )
+    joint_names: dict[str, str] = Field(
+        default_factory=dict,
+        description="rename the log's joints to the URDF's, {log name: URDF name} (e.g. "
+        "{FL_hip: FL_hip_joint}); joints not listed keep their names",
+    )
+    leg_names: dict[str, str] = Field(
+        default_factory=dict,
+        description="rename the log's legs (feet columns or topics, meta legs) to the robot's, "
+        "{log name: robot leg}",
+    )
+
+    @model_validator(mode="after")
+    def _check_crop(self) -> DatasetConfig:
+        if self.start_s is not None and self.end_s is not None and self.end_s <= self.start_s:
+            raise ValueError(f"end_s ({self.end_s}) must be after start_s ({self.start_s})")
+        return self
 
 
 class RobotConfig(StrictModel):
@@ -839,7 +888,7 @@ def load_config(path: Path | None, overrides: list[str] | None = None) -> Config
         except FileNotFoundError:
             raise ConfigError(f"config file not found: {path}") from None
         except yaml.YAMLError as exc:
-            raise ConfigError(f"config {path} is not valid YAML: {exc}") from None
+            raise ConfigError(f"config {path} is not valid YAML: {yaml_error_line(exc)}") from None
         if loaded is not None and not isinstance(loaded, dict):
             raise ConfigError(f"config {path} must be a mapping at the top level")
         data = loaded or {}

@@ -139,8 +139,9 @@ class Stream:
         hi = len(self) if t1_ns is None else int(np.searchsorted(self.t_ns, t1_ns, side="left"))
         return self._take(slice(lo, hi))
 
-    def interpolate(self: S, t_ns: I64) -> S:
-        """This stream evaluated at other timestamps ``t_ns`` (M,), which must lie in its span.
+    def interpolate(self: S, t_ns: I64, hold_ends: bool = False) -> S:
+        """This stream evaluated at other timestamps ``t_ns`` (M,), which must lie in its span
+        unless ``hold_ends`` (then times before or after it take the first or last sample).
 
         Floats are interpolated linearly, quaternion fields by slerp, booleans take the earlier
         sample's value.
@@ -148,14 +149,18 @@ class Stream:
         t_ns = np.asarray(t_ns, dtype=np.int64)
         if len(self) < 2:
             raise RecordingError(f"{self.name}: need at least 2 samples to interpolate")
-        if t_ns.size and (t_ns[0] < self.t_ns[0] or t_ns[-1] > self.t_ns[-1]):
+        if hold_ends:
+            t_at = np.clip(t_ns, self.t_ns[0], self.t_ns[-1])
+        elif t_ns.size and (t_ns[0] < self.t_ns[0] or t_ns[-1] > self.t_ns[-1]):
             raise RecordingError(
                 f"{self.name}: interpolation times [{t_ns[0]}, {t_ns[-1]}] ns leave the stream's "
                 f"span [{self.t_ns[0]}, {self.t_ns[-1]}] ns"
             )
-        hi = np.clip(np.searchsorted(self.t_ns, t_ns, side="right"), 1, len(self) - 1)
+        else:
+            t_at = t_ns
+        hi = np.clip(np.searchsorted(self.t_ns, t_at, side="right"), 1, len(self) - 1)
         lo = hi - 1
-        s = (t_ns - self.t_ns[lo]) / (self.t_ns[hi] - self.t_ns[lo]).astype(np.float64)
+        s = (t_at - self.t_ns[lo]) / (self.t_ns[hi] - self.t_ns[lo]).astype(np.float64)
         kw: dict[str, Any] = {"t_ns": t_ns}
         for f in self._array_fields():
             v = getattr(self, f)
@@ -347,7 +352,8 @@ def transform_to_yaml(value: Transform) -> str | list[float]:
 class Meta:
     """What a recording says about itself (``meta.yaml`` in a CSV folder).
 
-    robot: a built-in model name (e.g. ``aliengo``) or a URDF path, relative to ``base_dir``.
+    robot: a built-in model name (e.g. ``aliengo``) or a URDF path, relative to ``base_dir``;
+    "" when the recording does not say (then the run config must name it).
     legs: leg name -> foot frame name in the URDF, in the robot's order.
     T_b_imu, T_b_c: (4, 4) transforms of the IMU and camera frames expressed in the base, or the
     name of a URDF frame to read them from.
@@ -355,7 +361,7 @@ class Meta:
     """
 
     sequence: str = "unnamed"
-    robot: str = "aliengo"
+    robot: str = ""
     legs: dict[str, str] = field(default_factory=dict)
     T_b_imu: Transform = field(default_factory=lambda: np.eye(4))
     T_b_c: Transform = field(default_factory=lambda: np.eye(4))
@@ -369,7 +375,7 @@ class Meta:
         """Plain YAML-able dict (transforms as 7-lists or frame names)."""
         d: dict[str, Any] = {
             "sequence": self.sequence,
-            "robot": self.robot,
+            **({"robot": self.robot} if self.robot else {}),
             "legs": dict(self.legs),
             "T_b_imu": transform_to_yaml(self.T_b_imu),
             "T_b_c": transform_to_yaml(self.T_b_c),
@@ -377,6 +383,24 @@ class Meta:
         }
         d.update(self.extra)
         return d
+
+    def is_default(self) -> bool:
+        """True when the meta says nothing a reader would not assume anyway (no robot, legs,
+        extrinsics, gravity or extra keys): writers then write no meta at all."""
+        eye = np.eye(4)
+
+        def identity(t: Transform) -> bool:
+            return not isinstance(t, str) and bool(np.array_equal(np.asarray(t), eye))
+
+        return (
+            self.sequence == "unnamed"
+            and not self.robot
+            and not self.legs
+            and identity(self.T_b_imu)
+            and identity(self.T_b_c)
+            and self.gravity == 9.81
+            and not self.extra
+        )
 
     @classmethod
     def from_dict(cls, d: dict[str, Any], base_dir: Path | None = None) -> Meta:
@@ -388,7 +412,7 @@ class Meta:
             raise RecordingError("meta.legs must map leg name -> foot frame")
         return cls(
             sequence=str(d.get("sequence", "unnamed")),
-            robot=str(d.get("robot", "aliengo")),
+            robot=str(d.get("robot") or ""),
             legs={str(k): str(v) for k, v in legs.items()},
             T_b_imu=transform_from_yaml(d.get("T_b_imu", [0, 0, 0, 1, 0, 0, 0]), "meta.T_b_imu"),
             T_b_c=transform_from_yaml(d.get("T_b_c", [0, 0, 0, 1, 0, 0, 0]), "meta.T_b_c"),

@@ -40,7 +40,7 @@ from muse_graph.backend.measurements import (
 from muse_graph.backend.rest import rest_gyro_bias
 from muse_graph.backend.state import insert_state
 from muse_graph.config import BackendConfig
-from muse_graph.geometry import quat_to_rot, rot_to_quat
+from muse_graph.geometry import level_attitude, quat_to_rot, rot_to_quat
 from muse_graph.recording import Recording, Transform
 from muse_graph.track import FrontendTrack
 
@@ -59,6 +59,7 @@ _FACTOR_NAMES = {
     "BetweenFactorVector": "gap bridge",
     "BetweenFactorConstantBias": "gap bridge",
 }
+GRAVITY_PRIOR_WINDOW_S = 0.1  # s of specific force that level the gravity prior (at rest)
 UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 samples at 250 Hz)
 
 
@@ -236,22 +237,6 @@ def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> 
     return _Inputs(cfg, imu, noise, params, kf, imu.t_ns[kf], bridged, T_b_c, track, at_imu, at_kf)
 
 
-def _level_by_gravity(imu: BaseImu) -> F64:
-    """R_wb (3, 3) with yaw 0 levelled by the mean specific force of the first 0.1 s:
-    f_b ≈ R_wbᵀ (0, 0, g)."""
-    n = max(1, int(np.searchsorted(imu.t_ns, imu.t_ns[0] + 100_000_000)))
-    f = imu.acc[:n].mean(axis=0)
-    z_b = f / np.linalg.norm(f)
-    # Smallest rotation taking the base's measured up direction to the world's z.
-    axis = np.cross(z_b, [0.0, 0.0, 1.0])
-    s, c = np.linalg.norm(axis), float(z_b[2])
-    if s < 1e-12:
-        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
-    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]]) / s
-    ang = np.arctan2(s, c)
-    return np.asarray(np.eye(3) + np.sin(ang) * K + (1 - np.cos(ang)) * K @ K)
-
-
 def _prior_state(
     rec: Recording, inp: _Inputs, source: str, warnings: list[str]
 ) -> tuple[gtsam.NavState, F64]:
@@ -276,7 +261,8 @@ def _prior_state(
         return _nav(quat_to_rot(g.quat[0]), g.position[0], vel), np.zeros(3)
     if source == "frontend":
         warnings.append("no front-end result: prior from gravity (rest at the origin, yaw 0)")
-    return _nav(_level_by_gravity(inp.imu), np.zeros(3), np.zeros(3)), np.zeros(3)
+    R = level_attitude(inp.imu.t_ns, inp.imu.acc, GRAVITY_PRIOR_WINDOW_S)
+    return _nav(R, np.zeros(3), np.zeros(3)), np.zeros(3)
 
 
 def _prior(rec: Recording, inp: _Inputs, warnings: list[str]) -> _Prior:

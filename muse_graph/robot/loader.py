@@ -8,7 +8,7 @@ from pathlib import Path
 import pinocchio as pin
 
 from muse_graph.errors import RobotError
-from muse_graph.robot.extra_models import EXTRA_ROBOTS, load_extra
+from muse_graph.robot.extra_models import EXTRA_ROBOTS, extra_urdf_path
 from muse_graph.robot.model import RobotModel
 
 MODELS_DIR = Path(__file__).parent / "models"
@@ -19,6 +19,12 @@ QUADRUPED_LEGS = ("FL", "FR", "RL", "RR")
 BUILTIN: dict[str, dict[str, str]] = {
     "aliengo": {leg: f"{leg}_foot" for leg in QUADRUPED_LEGS},
 }
+
+
+NO_ROBOT = (
+    "no robot: set robot.model in the config, or robot: in meta.yaml "
+    f"(built-in: {', '.join([*BUILTIN, *EXTRA_ROBOTS])}; or a URDF path)"
+)
 
 
 def load_robot(
@@ -34,6 +40,8 @@ def load_robot(
     Raises RobotError for an unknown name, an unreadable URDF or a missing foot frame.
     """
     key = str(name_or_path)
+    if not key:
+        raise RobotError(NO_ROBOT)
     if key in BUILTIN:
         return from_urdf(MODELS_DIR / f"{key}.urdf", legs or BUILTIN[key], name=key)
     path = Path(key).expanduser()
@@ -44,7 +52,7 @@ def load_robot(
             raise RobotError(f"URDF file not found: {path}")
         return from_urdf(path, legs)
     if key in EXTRA_ROBOTS:
-        return load_extra(key, legs)
+        return from_urdf(extra_urdf_path(key), legs or EXTRA_ROBOTS[key], name=key)
     raise RobotError(
         f"unknown robot {key!r}: not a built-in model ({', '.join(BUILTIN)}), not a URDF file, "
         f"nor an example_robot_data robot ({', '.join(EXTRA_ROBOTS)})"

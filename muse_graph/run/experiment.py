@@ -19,6 +19,7 @@ from rich.markup import escape
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from muse_graph.config import PEER_KINDS, Config, load_config
+from muse_graph.dataset_prep import prepare as prepare_recording
 from muse_graph.errors import ConfigError, DataError, EstimatorError, MuseGraphError
 from muse_graph.metrics import Trajectory
 from muse_graph.recording import Meta, Recording, transform_to_yaml
@@ -49,7 +50,9 @@ if TYPE_CHECKING:
 
 __all__ = ["EstimatorRun", "RunResult", "load_input", "resolve_robot", "run_experiment"]
 
-NO_GT_WARNING = "no ground truth in the recording: no metrics were computed"
+NO_GT_WARNING = (
+    "no ground truth in the recording: no metrics were computed; the figures show the estimates"
+)
 
 
 @dataclass
@@ -133,7 +136,8 @@ def load_input(
     from muse_graph.simulate.cache import cached_simulate
 
     make = cached_simulate if sim.cache else simulate
-    return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **sim.options)
+    options = {"realism": sim.realism, **sim.options}
+    return make(sim.scenario, duration=sim.duration, seed=sim.seed, noise=sim.noise, **options)
 
 
 def resolved_config(cfg: Config, meta: Meta, data: Path | None) -> dict[str, Any]:
@@ -263,6 +267,8 @@ def run_experiment(
             rec = recording
         else:
             rec = load_input(cfg, data, config_path.parent if config_path else None, input_notes)
+        rec, prep_notes = prepare_recording(rec, cfg.dataset)  # crop, renames: before checks
+        input_notes += prep_notes
         rec, check_notes = check_recording(rec, InputPolicy.from_dataset(cfg.dataset))
         robot, rec = resolve_robot(cfg, rec)
         # A smoother or peer that fails leaves the others' results (a partial run, exit 3);

@@ -278,13 +278,15 @@ def peer_result(
     its slip flags when ``use_slip`` (the config's ``frontend.slip.enabled``)."""
     from muse_graph.peers import run_gtsam_legged
 
+    # The filter also steps on joint stamps inside IMU gaps; the peers take one flag per IMU sample.
+    at_imu = np.isin(fr.t_ns, rec.imu.t_ns)
     return run_gtsam_legged(
         rec,
         robot,
-        fr.contact,
+        fr.contact[at_imu],
         PEER_KINDS[name],
         contact_legs=fr.legs,
-        slip=fr.slip if use_slip else None,
+        slip=fr.slip[at_imu] if use_slip else None,
         **settings.model_dump(),
     )
 
