@@ -48,7 +48,7 @@ F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 
 # Factor classes by their role, for error messages (the leg factors are Python CustomFactors;
-# BetweenFactorPose3 is a gap bridge or a camera anchor's random walk).
+# a between factor is a gap bridge, or the camera's in a step that has an IMU factor).
 _FACTOR_NAMES = {
     "CombinedImuFactor": "IMU",
     "CustomFactor": "leg velocity",
@@ -137,6 +137,8 @@ class Problem:
                 name = _FACTOR_NAMES.get(type(f).__name__, type(f).__name__)
                 if name == "IMU":
                     name = f"IMU to x{k + 1}" if step.k == k + 1 else f"IMU from x{k - 1}"
+                elif name == "gap bridge" and step.pim is not None:
+                    name = "camera"  # a between factor in a step with an IMU factor
                 elif name == "gap bridge" and step.k == k + 1:
                     name = f"gap bridge to x{k + 1}"
                 elif name == "gap bridge":
