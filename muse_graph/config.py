@@ -731,6 +731,14 @@ class BackendIsam2Config(StrictModel):
         description="relinearize variables whose delta exceeds this (larger values leave the "
         "final estimate short of the batch optimum; why 1e-3: BENCHMARKS.md §D.6)",
     )
+    relinearize_threshold_position: float | None = Field(
+        0.05,
+        gt=0,
+        description="iSAM2 only: relinearize a pose only when its position moved more than "
+        "this, m (rotations, velocities, biases keep relinearize_threshold): gyro-only yaw "
+        "shifts every old position a little, which otherwise re-linearizes the whole chain "
+        "and makes the per-keyframe cost grow with the run; null: one threshold for all",
+    )
     relinearize_skip: int = Field(
         10, ge=1, description="check relinearization every N updates (1: every update, slower)"
     )
@@ -752,6 +760,14 @@ class BackendConfig(StrictModel):
     """GTSAM back end (DESIGN §5.6): keyframes, factors and smoothers."""
 
     keyframe_period: float = Field(0.1, gt=0, description="keyframe spacing on IMU samples, s")
+    keyframe_min_spacing: float = Field(
+        0.3,
+        gt=0,
+        le=1,
+        description="no two keyframes closer than this fraction of keyframe_period (an IMU "
+        "factor over a fraction of a millisecond next to a gap bridge is numerically "
+        "indeterminant); IMU gaps separated by a shorter burst are bridged as one",
+    )
     keyframes_at_contact: bool = Field(
         False, description="also place keyframes at contact changes (touch-down / lift-off)"
     )

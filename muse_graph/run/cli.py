@@ -9,6 +9,8 @@ import typer
 
 from muse_graph.errors import ConfigError
 
+PARTIAL_EXIT_CODE = 3  # some estimators failed, the others' results are written
+
 
 def run_cmd(
     config: Annotated[
@@ -34,7 +36,8 @@ def run_cmd(
         bool, typer.Option("--help-config", help="Print every config key with its default.")
     ] = False,
 ) -> None:
-    """Run the configured estimators on a recording and write a results folder."""
+    """Run the configured estimators on a recording and write a results folder (exit 3 when
+    some estimators failed and the others' results were written)."""
     if help_config:
         from muse_graph.config_docs import config_reference
 
@@ -54,6 +57,11 @@ def run_cmd(
         err = Console(stderr=True, soft_wrap=True, highlight=False)
         for w in result.warnings:
             err.print("[yellow]warning:[/yellow]", escape(w))
+    if result.failures:
+        # A partial run: the others' results are written, each failure is one line, exit 3.
+        for name, reason in result.failures.items():
+            typer.echo(f"error: {name}: {reason}", err=True)
+        raise typer.Exit(PARTIAL_EXIT_CODE)
 
 
 def compare_cmd(
