@@ -26,6 +26,7 @@ from muse_graph.backend.errors import SmootherError
 from muse_graph.config import config_from_dict
 from muse_graph.experiment import RunResult, run_experiment
 from muse_graph.io import load_recording
+from muse_graph.metrics.errors import MetricsError
 
 DATA = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
 
@@ -100,9 +101,10 @@ def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResu
 
 @pytest.mark.xfail(
     strict=True,
-    raises=SmootherError,
+    raises=(SmootherError, MetricsError),
     reason="issue 19: iSAM2 stops at t=2.6 s, 'indeterminant system near x33', on keyframes "
-    "a fraction of a millisecond apart after the log's timing gaps",
+    "a fraction of a millisecond apart after the log's timing gaps (with the issue-17 front "
+    "end it completes, but its marginal covariance is non-finite at keyframe 110)",
 )
 def test_isam2_completes_with_finite_output(tmp_path: Path) -> None:
     res = _run(tmp_path, ["isam2", "isam2_online"])
