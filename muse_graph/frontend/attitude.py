@@ -70,18 +70,31 @@ def gravity_in_motion(t_s: F64, omega: F64, f_b: F64, v_b: F64, ok: NDArray[np.b
     return np.asarray(-slope, dtype=float)
 
 
+def _leg_speed(v: F64) -> float:
+    """Motion in a window of base velocities v (M, 3), m/s: max(|mean v|, |mean of the second
+    half − mean of the first half|); 0 with fewer than 2 samples."""
+    if len(v) < 2:
+        return 0.0
+    h = len(v) // 2
+    change = v[h:].mean(axis=0) - v[:h].mean(axis=0)
+    return float(max(np.linalg.norm(v.mean(axis=0)), np.linalg.norm(change)))
+
+
 def robust_initial_attitude(
     t_s: F64, omega: F64, f_b: F64, v_b: F64, ok: NDArray[np.bool_]
 ) -> tuple[F64, str | None]:
     """Initial R_wb (3, 3), yaw 0, over a window (M samples, arguments as in
     :func:`gravity_in_motion`), and a warning when the robot moves in it.
 
-    At rest (leg velocity spread < MOVING_SPEED, gyro < MOVING_RATE): the mean accelerometer.
+    At rest (leg speed < MOVING_SPEED, gyro < MOVING_RATE): the mean accelerometer. The leg
+    speed is the larger of the window's mean leg velocity and its change between the window's
+    halves (both means, so that the samples' white noise, ~0.015 m/s per leg, does not count as
+    motion; their peak-to-peak spread did, on a standing robot).
     Moving with at least 3 leg samples: :func:`gravity_in_motion`. Moving without legs: the mean
     accelerometer, with a warning that roll and pitch start off by the mean acceleration.
     """
     rate = float(np.linalg.norm(omega, axis=1).max())
-    spread = float(np.ptp(v_b[ok], axis=0).max()) if ok.sum() >= 2 else 0.0
+    spread = _leg_speed(v_b[ok])
     if spread < MOVING_SPEED and rate < MOVING_RATE:
         return level_from_specific_force(f_b.mean(axis=0)), None
     span = f"{t_s[-1] - t_s[0]:.2f} s"
@@ -91,7 +104,7 @@ def robust_initial_attitude(
             f"accelerometer over {span} (off by the mean acceleration; the NLO converges)"
         )
     return level_from_specific_force(gravity_in_motion(t_s, omega, f_b, v_b, ok)), (
-        f"log starts in motion (leg speed spread {spread:.2f} m/s, rate up to {rate:.2f} "
+        f"log starts in motion (leg speed {spread:.2f} m/s, rate up to {rate:.2f} "
         f"rad/s): initial roll/pitch from the accelerometer minus the leg velocity's change over "
         f"{span}"
     )
