@@ -36,7 +36,9 @@ def test_readme_api_example_runs_and_its_claims_hold(
     yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
     assert abs(yaw) < 1e-6, f"yaw 0 at the start, got {yaw} rad"
     t0 = rec.imu.t_ns[0]  # type: ignore[attr-defined]
-    assert t0 == 1_700_000_000 * 10**9, "the example's recording starts at an absolute stamp"
+    # Absolute stamps: the IMU clock starts at start_time_ns plus its realism clock offset
+    # (issue 16: a few ms at nominal).
+    assert abs(int(t0) - 1_700_000_000 * 10**9) < 5 * 10**7, f"absolute start stamp, got {t0}"
     tum = Trajectory.from_tum(tmp_path / "results" / "api_demo" / "trajectories" / "filter.tum")
     assert abs(int(tum.t_ns[0]) - int(t0)) < 10**7, "TUM stamps are the recording's own stamps"
     ate = res.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]  # type: ignore[attr-defined]

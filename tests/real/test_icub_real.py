@@ -6,18 +6,21 @@ gives the ground truth. What holds today (measured at the commit that added this
 - the filter's ATE was 0.929 m for a robot that never takes a step (absolute contact/slip
   thresholds flagged "only slipping" for 9.5 of 20 s); with issue 18's calibration on the
   log's rest and the chi2 slip gate it meets the issue's 1-cm target (tests below);
-- fixed_lag completes, ATE 0.0133 m;
-- isam2 completes with the calibrated front end (it stopped at t = 2.6 s, "indeterminant
-  system near x33", before); batch still stops with GTSAM's raw "Indeterminate linear system"
-  RuntimeError (issue 19: keyframes a fraction of a millisecond apart after the timing gaps).
+- fixed_lag completes, ATE 0.0133 m (4.1 mm with the issue-18 front end);
+- isam2 and batch complete (issue 19: keyframes at least 30 ms apart; before, keyframes a
+  fraction of a millisecond apart after the log's timing gaps stopped both at t = 2.6 s),
+  ATE 0.013 m, pose NEES 0.89 with the issue-17 front end; 4.2 mm, NEES 0.12 with issue 18's.
 
-The bug-documenting values are stated here, not asserted; the targets of issue 19 are strict
-xfails, so they flip to failures (to be turned into plain tests) when fixed.
+The targets of issues 18 and 19 were strict xfails; both are plain tests now.
 """
 
 from __future__ import annotations
 
+import json
+import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -116,23 +119,91 @@ def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResu
     _assert_finite_and_scored(filter_run, "fixed_lag")
 
 
-# Issue 19: iSAM2 used to stop at t = 2.6 s ("indeterminant system near x33") and, with the
-# issue-17 front end, came out with non-finite marginals at keyframe 110. With the issue-18
-# calibrated front end it completes (recovering the keyframes a fraction of a millisecond apart
-# with weak priors, as it warns); ATE 4.2 mm when this test was flipped.
-def test_isam2_completes_with_finite_output(tmp_path: Path) -> None:
+def test_isam2_completes_and_is_accurate(tmp_path: Path) -> None:
+    # Keyframes >= 30 ms apart (issue 19) run through the log's bursts and 38 gaps. ATE
+    # measured 0.0130 m, pose NEES 0.89 (6 dof) with the filter at 0.93 m: a robot that
+    # stands still with a 7-cm CoM sway must be located to well within the sway.
     res = _run(tmp_path, ["isam2", "isam2_online"])
-    _assert_finite_and_scored(res, "isam2")
+    ate = _assert_finite_and_scored(res, "isam2")
     _assert_finite_and_scored(res, "isam2_online")
+    assert ate <= 0.02, f"isam2 ATE {ate:.4f} m > 2 cm on the real iCub standing"
+    nees = res.metrics["estimators"]["isam2"]["nees_mean"]
+    assert nees is not None and 0.1 < nees < 12, f"isam2 pose NEES {nees} (6 dof)"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=(RuntimeError, SmootherError),
-    reason="issue 19: batch LM hits GTSAM's 'Indeterminate linear system' (near b79 with the "
-    "issue-18 front end; same "
-    "keyframe spacing as isam2); the raw RuntimeError also escapes the CLI as a traceback",
-)
-def test_batch_completes_with_finite_output(tmp_path: Path) -> None:
+# Issue 19's target. It was a strict xfail at 13 mm while the filter flagged slip and the leg
+# factors were inflated x1000 there; with the issue-18 calibrated front end isam2 gets 4.2 mm
+# (the GTSAM peer: 3.6 mm).
+def test_isam2_ate_meets_the_issue_19_target(tmp_path: Path) -> None:
+    res = _run(tmp_path, ["isam2"])
+    ate = res.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]
+    assert ate <= 0.005, f"isam2 ATE {ate:.4f} m > 5 mm"
+
+
+def test_batch_completes_and_is_accurate(tmp_path: Path) -> None:
     res = _run(tmp_path, ["batch"])
-    _assert_finite_and_scored(res, "batch")
+    ate = _assert_finite_and_scored(res, "batch")
+    assert ate <= 0.02, f"batch ATE {ate:.4f} m > 2 cm on the real iCub standing"
+
+
+def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
+    # With the old spacing (keyframes 1.2 ms apart after a gap) and no recovery, iSAM2 stops;
+    # the message names the keyframe's factors and spacing, never "not constrained" when an
+    # IMU factor is there.
+    cfg = config_from_dict(
+        {
+            "dataset": {"path": str(DATA)},
+            "estimators": ["isam2"],
+            "outputs": {"figures": False},
+            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+        }
+    )
+    with pytest.raises(SmootherError) as err:
+        run_experiment(cfg, out=tmp_path / "run", quiet=True)
+    msg = str(err.value)
+    assert "not constrained" not in msg, msg
+    assert "IMU to x" in msg and "ms before keyframe" in msg, msg
+
+
+def test_a_run_keeps_the_estimators_that_succeeded(tmp_path: Path) -> None:
+    # A real failure only iSAM2 cannot take: keyframes 1.2 ms apart after a gap, no recovery
+    # (iSAM2's Cholesky fails; the filter never sees keyframes). Exit 3, the filter's
+    # results written, the failure in metrics.json and as one line on stderr.
+    cfg = tmp_path / "partial.yaml"
+    cfg.write_text(
+        f"dataset: {{path: {DATA}}}\n"
+        "estimators: [filter, isam2]\n"
+        "outputs: {figures: false}\n"
+        "backend: {keyframe_min_spacing: 0.001, recover: false}\n"
+    )
+    out = tmp_path / "run"
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root), "MPLBACKEND": "Agg"}
+    proc = subprocess.run(
+        [sys.executable, "-m", "muse_graph.cli", "run", str(cfg), "--out", str(out), "--quiet"],
+        capture_output=True, text=True, env=env, timeout=600, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 3, f"exit {proc.returncode}, stderr: {proc.stderr[-500:]}"
+    assert "Traceback" not in proc.stderr, proc.stderr[-2000:]
+    errors = [ln for ln in proc.stderr.splitlines() if ln.startswith("error: ")]
+    assert len(errors) == 1 and errors[0].startswith("error: isam2: iSAM2 update"), errors
+    doc = json.loads((out / "metrics.json").read_text())
+    assert list(doc["failures"]) == ["isam2"], doc["failures"]
+    assert doc["failures"]["isam2"] in errors[0], "metrics.json records the same one line"
+    assert list(doc["estimators"]) == ["filter"], "only the estimator that succeeded is scored"
+    assert (out / "trajectories" / "filter.tum").stat().st_size > 0, "filter trajectory kept"
+    assert not (out / "trajectories" / "isam2.tum").exists(), "no trajectory for the failure"
+
+
+def test_a_run_where_every_estimator_fails_leaves_no_folder(tmp_path: Path) -> None:
+    cfg = config_from_dict(
+        {
+            "dataset": {"path": str(DATA)},
+            "estimators": ["isam2"],
+            "outputs": {"figures": False},
+            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+        }
+    )
+    with pytest.raises(SmootherError, match="indeterminant system near"):
+        run_experiment(cfg, out=tmp_path / "run", quiet=True)
+    assert not (tmp_path / "run").exists(), "nothing succeeded: no folder (as before)"
