@@ -97,18 +97,21 @@ def make() -> Recording:
             "T_b_imu": T_B_IMU,
             "T_b_c": T_B_C,
             "gravity": G,
-            "imu_noise": {
-                "acc_noise_density": ACC_DENSITY,
-                "gyro_noise_density": GYRO_DENSITY,
-                "acc_bias_rw": 0.0,
-                "gyro_bias_rw": 0.0,
-            },
-            "sensor_noise": {
-                "q_std_rad": Q_STD,
-                "dq_std_rad_s": DQ_STD,
-                "force_std_N": FORCE_STD,
-                "camera_pos_std_m": CAM_POS_STD,
-                "camera_rot_std_rad": float(CAM_ROT_STD),
+            # The generator's truth: under simulation:, which no estimator reads.
+            "simulation": {
+                "imu_noise": {
+                    "acc_noise_density": ACC_DENSITY,
+                    "gyro_noise_density": GYRO_DENSITY,
+                    "acc_bias_rw": 0.0,
+                    "gyro_bias_rw": 0.0,
+                },
+                "sensor_noise": {
+                    "q_std_rad": Q_STD,
+                    "dq_std_rad_s": DQ_STD,
+                    "force_std_N": FORCE_STD,
+                    "camera_pos_std_m": CAM_POS_STD,
+                    "camera_rot_std_rad": float(CAM_ROT_STD),
+                },
             },
         }
     )

@@ -8,13 +8,14 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Literal, get_args
+from typing import Any, Literal, Self, get_args
 
 import yaml
 from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    PrivateAttr,
     ValidationError,
     field_validator,
     model_validator,
@@ -308,6 +309,117 @@ class OutputsConfig(StrictModel):
     progress: bool = Field(True, description="show progress bars on long loops")
 
 
+class ImuSensorConfig(StrictModel):
+    """IMU noise as continuous-time densities (white noise and bias random walk), SI units."""
+
+    acc_noise_density: float = Field(
+        1.7e-3,
+        gt=0,
+        description="accelerometer white noise, m/s²/√Hz (Bosch BMI088 datasheet "
+        "BST-BMI088-DS001: 175 µg/√Hz)",
+    )
+    gyro_noise_density: float = Field(
+        2.4e-4,
+        gt=0,
+        description="gyro white noise, rad/s/√Hz (Bosch BMI088 datasheet BST-BMI088-DS001: "
+        "0.014 °/s/√Hz)",
+    )
+    acc_bias_rw: float = Field(
+        1e-3,
+        gt=0,
+        description="accelerometer bias random walk, m/s³/√Hz (assumption: the BMI088 datasheet "
+        "gives no bias random walk; a loose value for a consumer MEMS part)",
+    )
+    gyro_bias_rw: float = Field(
+        1e-4,
+        gt=0,
+        description="gyro bias random walk, rad/s²/√Hz (assumption: the BMI088 datasheet gives "
+        "no bias random walk; a loose value for a consumer MEMS part)",
+    )
+
+
+class JointSensorConfig(StrictModel):
+    """Joint encoder noise (white, per joint)."""
+
+    position_std: float = Field(
+        1.1e-4,
+        gt=0,
+        description="joint angle noise, rad (assumption: quantisation of a 14-bit absolute "
+        "encoder, 2π/2¹⁴/√12); no estimator reads it yet (the peers' contact_sigma is a model "
+        "noise)",
+    )
+    velocity_std: float = Field(
+        0.1,
+        gt=0,
+        description="joint velocity noise, rad/s, propagated through the leg Jacobian by the "
+        "front end (assumption: no datasheet figure; that encoder differenced at 1 kHz gives "
+        "0.16 rad/s before any filtering)",
+    )
+
+
+class FootForceSensorConfig(StrictModel):
+    """Foot force sensor noise."""
+
+    force_std: float = Field(
+        10.0,
+        gt=0,
+        description="foot force noise per axis, N (assumption: no datasheet figure; no estimator "
+        "reads it yet: contact uses the thresholds under frontend.contact)",
+    )
+
+
+class CameraSensorConfig(StrictModel):
+    """Tracking-camera pose noise, used by the back end's camera factors."""
+
+    position_std: float = Field(
+        0.01,
+        gt=0,
+        description="position noise of one pose factor (between mode: per keyframe step), m "
+        "(assumption: the Intel T265 datasheet gives no pose noise)",
+    )
+    rotation_std: float = Field(
+        0.01,
+        gt=0,
+        description="rotation noise of one pose factor (between mode: per keyframe step), rad "
+        "(assumption: the Intel T265 datasheet gives no pose noise)",
+    )
+
+
+class SensorsConfig(StrictModel):
+    """Sensor noise: the one place the estimators (front end, back end and GTSAM peers) take it
+    from. Never read from a recording: a recording's meta noise and the camera's own variances
+    are ignored (``backend.camera.use_pose_var`` opts in to the latter)."""
+
+    imu: ImuSensorConfig = Field(default_factory=ImuSensorConfig, description="IMU noise")
+    joints: JointSensorConfig = Field(
+        default_factory=JointSensorConfig, description="joint encoder noise"
+    )
+    feet: FootForceSensorConfig = Field(
+        default_factory=FootForceSensorConfig, description="foot force noise"
+    )
+    camera: CameraSensorConfig = Field(
+        default_factory=CameraSensorConfig, description="camera pose noise"
+    )
+
+
+class _SensorsHolder(StrictModel):
+    """A config section that reads the run's ``sensors:`` (handed over by :class:`Config`;
+    standalone sections see the defaults)."""
+
+    _sensors: SensorsConfig = PrivateAttr(default_factory=SensorsConfig)
+
+    @property
+    def sensors(self) -> SensorsConfig:
+        """The run's sensor noise (``Config.sensors``)."""
+        return self._sensors
+
+    def with_sensors(self, sensors: SensorsConfig | None) -> Self:
+        """This section reading ``sensors`` (None: unchanged); returns self."""
+        if sensors is not None:
+            self._sensors = sensors
+        return self
+
+
 class ContactConfig(StrictModel):
     """Stance detection per leg (DESIGN §5.2)."""
 
@@ -342,9 +454,6 @@ class LegOdometryConfig(StrictModel):
     )
     dq_cutoff_hz: float = Field(
         25.0, gt=0, description="low-pass cutoff of the finite-difference joint velocity, Hz"
-    )
-    joint_velocity_std: float = Field(
-        0.05, gt=0, description="encoder velocity noise propagated through J, rad/s"
     )
     gyro_std: float = Field(
         0.01, ge=0, description="angular-rate noise propagated through the ω×p term, rad/s"
@@ -523,7 +632,7 @@ class FusionConfig(StrictModel):
     )
 
 
-class FrontendConfig(StrictModel):
+class FrontendConfig(_SensorsHolder):
     """The MUSE filter front end (DESIGN §5.1–5.5)."""
 
     camera: bool = Field(
@@ -560,21 +669,8 @@ class FrontendConfig(StrictModel):
 
 
 class BackendImuConfig(StrictModel):
-    """IMU noise for preintegration. Unset values come from the recording's
-    ``meta.extra["imu_noise"]``, else from the defaults named here."""
+    """Preintegration settings (the IMU noise densities are ``sensors.imu``)."""
 
-    acc_noise_density: float | None = Field(
-        None, gt=0, description="accelerometer white noise, m/s²/√Hz (fallback 2e-3)"
-    )
-    gyro_noise_density: float | None = Field(
-        None, gt=0, description="gyro white noise, rad/s/√Hz (fallback 2e-4)"
-    )
-    acc_bias_rw: float | None = Field(
-        None, gt=0, description="accelerometer bias random walk, m/s³/√Hz (fallback 1e-3)"
-    )
-    gyro_bias_rw: float | None = Field(
-        None, gt=0, description="gyro bias random walk, rad/s²/√Hz (fallback 1e-4)"
-    )
     integration_sigma: float = Field(
         3e-4,
         gt=0,
@@ -689,16 +785,12 @@ class BackendCameraConfig(StrictModel):
         "frame that drifts as a random walk: white pose noise plus drift), absolute (anchored), "
         "or off",
     )
-    rot_sigma: float = Field(
-        0.005, gt=0, description="rotation sigma of one factor (between: per keyframe step), rad"
-    )
-    pos_sigma: float = Field(
-        0.005, gt=0, description="position sigma of one factor (between: per keyframe step), m"
-    )
     use_pose_var: bool = Field(
-        True,
-        description="absolute and anchor modes: use the camera's own pose variances when "
-        "present (else rot_sigma and pos_sigma are the white noise of one pose)",
+        False,
+        description="absolute and anchor modes: use the camera stream's own pose variances "
+        "when present, for a camera whose reported covariance you trust (else "
+        "sensors.camera is the white noise of one pose; a simulated recording's variances are "
+        "the simulator's exact noise)",
     )
     anchor_period_s: float = Field(
         1.0, gt=0, description="anchor mode: one anchor variable per this many seconds, s"
@@ -756,7 +848,7 @@ class BackendIsam2Config(StrictModel):
     )
 
 
-class BackendConfig(StrictModel):
+class BackendConfig(_SensorsHolder):
     """GTSAM back end (DESIGN §5.6): keyframes, factors and smoothers."""
 
     keyframe_period: float = Field(0.1, gt=0, description="keyframe spacing on IMU samples, s")
@@ -794,7 +886,9 @@ class BackendConfig(StrictModel):
     recover: bool = Field(
         True, description="on an indeterminant system add weak priors and retry, with a warning"
     )
-    imu: BackendImuConfig = Field(default_factory=BackendImuConfig, description="IMU noise")
+    imu: BackendImuConfig = Field(
+        default_factory=BackendImuConfig, description="IMU preintegration"
+    )
     prior: BackendPriorConfig = Field(
         default_factory=BackendPriorConfig, description="first-keyframe priors"
     )
@@ -807,14 +901,13 @@ class BackendConfig(StrictModel):
     )
 
 
-class PeersConfig(StrictModel):
+class PeersConfig(_SensorsHolder):
     """The GTSAM 4.3 legged peers (``gtsam_ekf``, ``gtsam_iekf``, ``gtsam_fixed_lag``,
     ``gtsam_combined_fixed_lag``), run on the MUSE filter's contact flags (and its slip flags
     when ``frontend.slip.enabled``).
 
-    Noise values left at None are read from the recording's meta (the densities the simulator
-    used); without them GTSAM's example values apply. Values below a small floor are raised to
-    it so the filters keep a non-singular process noise on noise-free data.
+    The IMU noise is ``sensors.imu``; values below a small floor are raised to it so the
+    filters keep a non-singular process noise.
     """
 
     contact_period_s: float | None = Field(
@@ -831,10 +924,12 @@ class PeersConfig(StrictModel):
         "skipped with a warning when the robot moves). The peers never estimate bias otherwise",
     )
     lag_s: float = Field(1.0, gt=0, description="fixed-lag smoothers: window length, s")
-    gyro_noise_density: float | None = Field(None, gt=0, description="rad/s/√Hz")
-    acc_noise_density: float | None = Field(None, gt=0, description="m/s²/√Hz")
-    gyro_bias_rw: float | None = Field(None, gt=0, description="combined smoother, rad/s²/√Hz")
-    acc_bias_rw: float | None = Field(None, gt=0, description="combined smoother, m/s³/√Hz")
+    init_from_groundtruth: bool = Field(
+        False,
+        description="start from the first ground-truth pose and velocity (a labelled extra, "
+        "not a fair start); false: from the log, like ours (gravity levelling at rest, zero "
+        "yaw, position and velocity)",
+    )
     integration_sigma: float = Field(
         1e-3, gt=0, description="preintegration position noise, m/√s (GTSAM example value)"
     )
@@ -883,6 +978,17 @@ class Config(StrictModel):
         default_factory=BackendConfig, description="GTSAM smoother back end"
     )
     peers: PeersConfig = Field(default_factory=PeersConfig, description="GTSAM legged peers")
+    sensors: SensorsConfig = Field(
+        default_factory=SensorsConfig,
+        description="sensor noise, read by the front end, the back end and the peers",
+    )
+
+    @model_validator(mode="after")
+    def _share_sensors(self) -> Config:
+        # One SensorsConfig object for every section, so a change to cfg.sensors reaches all.
+        for section in (self.frontend, self.backend, self.peers):
+            section._sensors = self.sensors
+        return self
 
     @field_validator("estimators")
     @classmethod

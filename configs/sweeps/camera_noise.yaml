@@ -11,23 +11,23 @@ variants:
     - dataset.simulate.options.camera_position_noise: 0.005
       dataset.simulate.options.camera_rotation_noise: 0.00349
       frontend.attitude.r_mag_camera: 1.0e-4
-      backend.camera.pos_sigma: 0.005
-      backend.camera.rot_sigma: 0.005
+      sensors.camera.position_std: 0.005
+      sensors.camera.rotation_std: 0.005
     - dataset.simulate.options.camera_position_noise: 0.015
       dataset.simulate.options.camera_rotation_noise: 0.01047
       frontend.attitude.r_mag_camera: 9.0e-4
-      backend.camera.pos_sigma: 0.015
-      backend.camera.rot_sigma: 0.015
+      sensors.camera.position_std: 0.015
+      sensors.camera.rotation_std: 0.015
     - dataset.simulate.options.camera_position_noise: 0.05
       dataset.simulate.options.camera_rotation_noise: 0.0349
       frontend.attitude.r_mag_camera: 1.0e-2
-      backend.camera.pos_sigma: 0.05
-      backend.camera.rot_sigma: 0.05
+      sensors.camera.position_std: 0.05
+      sensors.camera.rotation_std: 0.05
     - dataset.simulate.options.camera_position_noise: 0.15
       dataset.simulate.options.camera_rotation_noise: 0.1047
       frontend.attitude.r_mag_camera: 9.0e-2
-      backend.camera.pos_sigma: 0.15
-      backend.camera.rot_sigma: 0.15
+      sensors.camera.position_std: 0.15
+      sensors.camera.rotation_std: 0.15
   camera:
     - {frontend.camera: true}
     - {frontend.camera: false, backend.camera.mode: "off", estimators: [filter, isam2]}

@@ -10,7 +10,7 @@ from numpy.typing import NDArray
 
 from factors import camera_absolute_factor, camera_anchor_factor, camera_between_factor
 from muse_graph.backend.measurements import CameraMeasurements
-from muse_graph.config import BackendCameraConfig
+from muse_graph.config import BackendCameraConfig, CameraSensorConfig
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
@@ -36,10 +36,15 @@ class CameraTerms:
     """
 
     def __init__(
-        self, cams: CameraMeasurements, cfg: BackendCameraConfig, T_b_c: F64, kf_t: I64
+        self,
+        cams: CameraMeasurements,
+        cfg: BackendCameraConfig,
+        noise: CameraSensorConfig,
+        T_b_c: F64,
+        kf_t: I64,
     ) -> None:
         self.cams, self.cfg, self.T_b_c, self.kf_t = cams, cfg, T_b_c, kf_t
-        self.cov = np.diag([cfg.rot_sigma**2] * 3 + [cfg.pos_sigma**2] * 3)
+        self.cov = np.diag([noise.rotation_std**2] * 3 + [noise.position_std**2] * 3)
         self.T_w_o: F64 | None = None
         self.last: int | None = None  # segment index of the latest anchor
 

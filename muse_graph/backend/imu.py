@@ -7,28 +7,16 @@ every factor and every predicted state refers to the base origin directly.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import gtsam
 import numpy as np
 from numpy.typing import NDArray
 
-from muse_graph.config import BackendImuConfig
+from muse_graph.config import ImuSensorConfig
 from muse_graph.recording import ImuStream
 
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
-
-# Used when neither the config nor the recording gives a density (consumer-grade MEMS IMU).
-# Much smaller bias walks make the bias chain too stiff next to the bias prior for GTSAM's
-# Cholesky ("indeterminate system" at ~1e11 information ratio).
-FALLBACK_NOISE = {
-    "acc_noise_density": 2e-3,
-    "gyro_noise_density": 2e-4,
-    "acc_bias_rw": 1e-3,
-    "gyro_bias_rw": 1e-4,
-}
-
 
 @dataclass(frozen=True, eq=False)
 class BaseImu:
@@ -61,18 +49,12 @@ def imu_to_base(imu: ImuStream, T_b_imu: F64) -> BaseImu:
     return BaseImu(imu.t_ns.copy(), acc, gyro)
 
 
-def imu_noise(cfg: BackendImuConfig, extra: dict[str, Any]) -> dict[str, float]:
-    """Noise densities (SI, per √Hz): config value, else the recording's ``imu_noise`` entry when
-    positive (noise-off recordings store zeros), else :data:`FALLBACK_NOISE`."""
-    rec_noise = extra.get("imu_noise") or {}
-    out: dict[str, float] = {}
-    for name, fallback in FALLBACK_NOISE.items():
-        value = getattr(cfg, name)
-        if value is None:
-            rv = rec_noise.get(name) if isinstance(rec_noise, dict) else None
-            value = float(rv) if rv is not None and float(rv) > 0 else fallback
-        out[name] = float(value)
-    return out
+def imu_noise(sensors: ImuSensorConfig) -> dict[str, float]:
+    """Noise densities (SI, per √Hz) by name, from the run's ``sensors.imu`` (never from the
+    recording). Much smaller bias walks than the defaults make the bias chain too stiff next
+    to the bias prior for GTSAM's Cholesky ("indeterminate system")."""
+    names = ("acc_noise_density", "gyro_noise_density", "acc_bias_rw", "gyro_bias_rw")
+    return {n: float(getattr(sensors, n)) for n in names}
 
 
 def preintegration_params(

@@ -227,7 +227,7 @@ def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> 
     imu = imu_to_base(rec.imu, T_b_imu)
     if len(imu.t_ns) < 2:
         raise SmootherError("the IMU stream needs at least 2 samples")
-    noise = imu_noise(cfg.imu, rec.meta.extra)
+    noise = imu_noise(cfg.sensors.imu)
     params = preintegration_params(noise, rec.meta.gravity, cfg.imu.integration_sigma)
     at_imu = None if track is None else track.at(imu.t_ns)
     contact = at_imu.contact if cfg.keyframes_at_contact and at_imu is not None else None
@@ -393,7 +393,8 @@ def _camera(rec: Recording, inp: _Inputs) -> CameraTerms | None:
     c = inp.cfg.camera
     if c.mode == "off" or rec.camera is None or not len(rec.camera):
         return None
-    return CameraTerms(camera_at(rec.camera, inp.kf_t, c.max_gap_s), c, inp.T_b_c, inp.kf_t)
+    cams = camera_at(rec.camera, inp.kf_t, c.max_gap_s)
+    return CameraTerms(cams, c, inp.cfg.sensors.camera, inp.T_b_c, inp.kf_t)
 
 
 def _coverage(legs: LegMeasurements | None, cam: CameraTerms | None, K: int) -> list[str]:

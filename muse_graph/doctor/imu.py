@@ -48,8 +48,8 @@ def rest_checks(di: DoctorInput, report: Report) -> None:
         report.suggest["dataset.start_s"] = round(r.t0_s, 2)
     report.add("rest", status, detail)
     # White-noise densities from the rest (upper bounds: a standing robot sways a little).
-    report.suggest["backend.imu.acc_noise_density"] = float(f"{acc_nd:.2g}")
-    report.suggest["backend.imu.gyro_noise_density"] = float(f"{gyro_nd:.2g}")
+    report.suggest["sensors.imu.acc_noise_density"] = float(f"{acc_nd:.2g}")
+    report.suggest["sensors.imu.gyro_noise_density"] = float(f"{gyro_nd:.2g}")
     norm = float(np.linalg.norm(r.acc_mean))
     lo, hi = ACC_REST_RANGE
     if lo <= norm <= hi:

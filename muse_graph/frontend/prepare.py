@@ -288,7 +288,8 @@ def leg_inputs(
         v_all = np.repeat(v_all[:, None, :], len(legs), axis=1)
     lo = cfg.leg_odometry
     v_legs = leg_velocities(p_feet, J, v_all, omega)
-    cov_legs = leg_covariances(p_feet, J, lo.joint_velocity_std, lo.gyro_std, lo.velocity_std_floor)
+    dq_std = cfg.sensors.joints.velocity_std
+    cov_legs = leg_covariances(p_feet, J, dq_std, lo.gyro_std, lo.velocity_std_floor)
     return p_feet, v_legs, cov_legs
 
 

@@ -16,7 +16,9 @@ this adapter relies on (checked against the GTSAM source and by the tests):
 - ``useFullContactInitialization`` (default on) ignores every IMU sample until all feet are
   in contact, then re-levels roll/pitch from the foot plane and sets the height from a terrain
   height (0 unless a height prior is on): wrong on stairs. We switch it off and start from our
-  own initial state (first ground-truth pose, else gravity alignment at rest).
+  own initial state: gravity alignment at rest, like ours (the first ground-truth pose only
+  with ``init_from_groundtruth``).
+- The IMU noise is the run's ``sensors.imu``; nothing is read from the recording's meta.
 - The EKF/IEKF never estimate the IMU bias (``estimateBias`` returns ``params.imuBias``); the
   single-bias fixed-lag smoother holds its bias under a 1e-6 prior. Only the combined
   smoother lets the bias random-walk between contact events. A 0.05 m/s² accelerometer bias
@@ -42,7 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import ValidationError
 
-from muse_graph.config import PeersConfig
+from muse_graph.config import PeersConfig, SensorsConfig
 from muse_graph.errors import ConfigError, RecordingError
 from muse_graph.geometry import rot_to_quat
 from muse_graph.peers.contact import contact_events
@@ -57,14 +59,7 @@ BoolA = NDArray[np.bool_]
 Kind = Literal["ekf", "iekf", "fixed_lag", "combined_fixed_lag"]
 KINDS: tuple[str, ...] = ("ekf", "iekf", "fixed_lag", "combined_fixed_lag")
 
-# Used when the recording's meta carries no IMU noise, or noise off (zero) is recorded: the
-# filters need a non-singular process noise. Defaults are GTSAM's LeggedEstimatorExample values.
-_NOISE_DEFAULTS = {
-    "gyro_noise_density": 8e-4,
-    "acc_noise_density": 2e-2,
-    "gyro_bias_rw": 1e-4,
-    "acc_bias_rw": 5e-3,
-}
+# The filters need a non-singular process noise: densities are raised to these floors.
 _NOISE_FLOORS = {
     "gyro_noise_density": 1e-4,
     "acc_noise_density": 1e-3,
@@ -90,15 +85,10 @@ def make_config(**params: Any) -> LeggedPeerConfig:
         raise ConfigError(f"bad peer setting '{key}': {e['msg']}") from None
 
 
-def _noise(cfg: LeggedPeerConfig, rec: Recording) -> dict[str, float]:
-    meta = rec.meta.extra.get("imu_noise") or {}
-    out = {}
-    for key, default in _NOISE_DEFAULTS.items():
-        v = getattr(cfg, key)
-        if v is None:
-            v = float(meta.get(key, default)) if isinstance(meta, dict) else default
-        out[key] = max(float(v), _NOISE_FLOORS[key])
-    return out
+def _noise(cfg: LeggedPeerConfig) -> dict[str, float]:
+    """IMU noise densities from the run's ``sensors.imu`` (never the recording), floored."""
+    imu = cfg.sensors.imu
+    return {k: max(float(getattr(imu, k)), floor) for k, floor in _NOISE_FLOORS.items()}
 
 
 def make_params(
@@ -111,7 +101,7 @@ def make_params(
 
     bias: constant (acc (3,), gyro (3,)) IMU-frame bias to remove, or None for zero.
     """
-    n = _noise(cfg, rec)
+    n = _noise(cfg)
     pim = gtsam.PreintegrationParams.MakeSharedU(float(rec.meta.gravity))
     pim.setGyroscopeCovariance(np.eye(3) * n["gyro_noise_density"] ** 2)
     pim.setAccelerometerCovariance(np.eye(3) * n["acc_noise_density"] ** 2)
@@ -183,6 +173,7 @@ def run_gtsam_legged(
     *,
     contact_legs: Sequence[str] | None = None,
     slip: BoolA | None = None,
+    sensors: SensorsConfig | None = None,
     **params: Any,
 ) -> PeerResult:
     """Run one GTSAM legged estimator on ``rec`` with our kinematics and contact decisions.
@@ -195,8 +186,9 @@ def run_gtsam_legged(
     slip: optional (N_imu, L) slip flags in the same column order (e.g. ``FilterResult.slip``);
     a slipping foot is left out of the contact packets, as the peers have no slip model.
     kind: "ekf", "iekf", "fixed_lag" or "combined_fixed_lag". params: :class:`LeggedPeerConfig`.
+    sensors: the run's sensor noise (``Config.sensors``; None: the defaults).
     """
-    cfg = make_config(**params)
+    cfg = make_config(**params).with_sensors(sensors)
     t_start = time.perf_counter()
     legs = tuple(robot.legs)
     feet_b = feet_in_base(rec, robot)
@@ -238,7 +230,7 @@ def run_on_feet(
 
     t_setup = time.perf_counter()
     R_b_imu = T[:3, :3]
-    init = initial_state(rec, R_b_imu)
+    init = initial_state(rec, R_b_imu, groundtruth=cfg.init_from_groundtruth)
     nav0 = _imu_navstate(init, T, R_b_imu @ rec.imu.gyro[0])
     bias = rest_bias(rec, init, R_b_imu, cfg.rest_bias_s)
     est = make_estimator(kind, nav0, legs, cfg, make_params(cfg, rec, T, bias), init.source)

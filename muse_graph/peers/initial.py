@@ -1,4 +1,5 @@
-"""Initial base state of a peer: the first ground-truth pose, or gravity alignment at rest."""
+"""Initial base state of a peer: gravity alignment at rest (default), or the first ground-truth
+pose when asked for explicitly."""
 
 from __future__ import annotations
 
@@ -31,17 +32,21 @@ class InitialState:
     note: str
 
 
-def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> InitialState:
-    """Take the ground-truth pose (and velocity) at the first IMU time when ground truth covers it.
+def initial_state(
+    rec: Recording, R_b_imu: F64, window_s: float = 0.2, *, groundtruth: bool = False
+) -> InitialState:
+    """With ``groundtruth`` (an explicit, labelled option), the ground-truth pose (and
+    velocity) at the first IMU time when ground truth covers it.
 
-    Otherwise align with gravity (:func:`muse_graph.geometry.level_attitude`): the mean
+    Otherwise (the default, like our estimators) align with gravity (:func:`muse_graph.geometry.level_attitude`): the mean
     specific force over the first ``window_s`` seconds, rotated into the base with R_b_imu
     (3, 3), gives roll and pitch (the robot is assumed at rest); yaw, position and velocity
     start at zero.
     """
     t0 = int(rec.imu.t_ns[0])
     gt = rec.groundtruth
-    if gt is not None and len(gt) >= 2 and gt.t_ns[0] - GT_MAX_GAP_NS <= t0 <= gt.t_ns[-1]:
+    covered = gt is not None and len(gt) >= 2 and gt.t_ns[0] - GT_MAX_GAP_NS <= t0 <= gt.t_ns[-1]
+    if groundtruth and gt is not None and covered:
         tc = min(max(t0, int(gt.t_ns[0])), int(gt.t_ns[-1]))
         hi = int(np.clip(np.searchsorted(gt.t_ns, tc, side="right"), 1, len(gt) - 1))
         lo = hi - 1
@@ -67,8 +72,7 @@ def initial_state(rec: Recording, R_b_imu: F64, window_s: float = 0.2) -> Initia
         np.zeros(3),
         np.zeros(3),
         "gravity",
-        "no ground truth at the start: initialised by gravity alignment at rest "
-        "(yaw, position and velocity zero)",
+        "initialised from the log: gravity alignment at rest (yaw, position and velocity zero)",
     )
 
 

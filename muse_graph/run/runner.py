@@ -287,6 +287,7 @@ def peer_result(
         PEER_KINDS[name],
         contact_legs=fr.legs,
         slip=fr.slip[at_imu] if use_slip else None,
+        sensors=settings.sensors,
         **settings.model_dump(),
     )
 

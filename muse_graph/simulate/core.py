@@ -388,19 +388,20 @@ def _meta_extra(
     on = 1.0 if noise else 0.0
     acc_rw = 0.0 if i.acc_bias_zero else i.acc_bias_rw
     gyro_rw = 0.0 if i.gyro_bias_zero else i.gyro_bias_rw
+    # Everything the simulator knows stays under ``simulation:``; no estimator reads it.
     return {
-        "imu_noise": {
-            "acc_noise_density": on * i.acc_noise_density,
-            "gyro_noise_density": on * i.gyro_noise_density,
-            "acc_bias_rw": on * acc_rw,
-            "gyro_bias_rw": on * gyro_rw,
-        },
         "simulation": {
             "scenario": scenario,
             "seed": int(seed),
             "noise": bool(noise),
             "duration_s": float(cfg.duration),
             "gait": cfg.gait.gait,
+            "imu_noise": {
+                "acc_noise_density": on * i.acc_noise_density,
+                "gyro_noise_density": on * i.gyro_noise_density,
+                "acc_bias_rw": on * acc_rw,
+                "gyro_bias_rw": on * gyro_rw,
+            },
             "encoder_noise": {"q": on * e.q_noise, "dq": on * e.dq_noise, "tau": on * e.tau_noise},
             "force_noise": on * e.force_noise,
             "camera_noise": {
