@@ -109,8 +109,9 @@ def camera_smoothed_trajectory(
     rec: Recording, window_s: float = 0.2, T_b_c: ArrayLike | None = None
 ) -> Trajectory:
     """The base trajectory of the ``camera_smoothed`` baseline (non-causal), name
-    "camera_smoothed": :func:`smooth_camera` then :meth:`Trajectory.from_camera` (same anchor:
-    the ground truth at the first camera stamp, where the shrunk window is the raw sample).
+    "camera_smoothed": :func:`smooth_camera` then :meth:`Trajectory.from_camera` (same anchor as
+    ``camera``: identity at the first camera stamp, where the shrunk window is the raw sample;
+    never the ground truth).
 
     window_s: full window length W, s. T_b_c: (4, 4) camera pose in the base, default
     ``rec.meta.T_b_c``.
@@ -118,4 +119,5 @@ def camera_smoothed_trajectory(
     if rec.camera is None or len(rec.camera) == 0:
         raise MetricsError(f"recording {rec.meta.sequence!r} has no camera stream")
     smoothed = rec.replace(camera=smooth_camera(rec.camera, window_s))
-    return Trajectory.from_camera(smoothed, T_b_c=T_b_c).with_name("camera_smoothed")
+    traj = Trajectory.from_camera(smoothed, T_b_c=T_b_c, anchor="identity")
+    return traj.with_name("camera_smoothed")

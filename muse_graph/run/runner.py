@@ -205,7 +205,8 @@ def _run_camera(rec: Recording, out: Estimates, window_s: float | None = None) -
         return
     t0 = time.perf_counter()
     if window_s is None:
-        traj = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c))
+        # Anchored at identity, not at the ground truth: no estimator reads the truth.
+        traj = Trajectory.from_camera(rec, T_b_c=np.asarray(rec.meta.T_b_c), anchor="identity")
     else:
         from muse_graph.baselines import camera_smoothed_trajectory
 
