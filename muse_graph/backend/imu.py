@@ -53,8 +53,12 @@ def imu_noise(sensors: ImuSensorConfig) -> dict[str, float]:
     """Noise densities (SI, per √Hz) by name, from the run's ``sensors.imu`` (never from the
     recording). Much smaller bias walks than the defaults make the bias chain too stiff next
     to the bias prior for GTSAM's Cholesky ("indeterminate system")."""
-    names = ("acc_noise_density", "gyro_noise_density", "acc_bias_rw", "gyro_bias_rw")
-    return {n: float(getattr(sensors, n)) for n in names}
+    return {
+        "acc_noise_density": float(sensors.acc_noise_density),
+        "gyro_noise_density": float(sensors.gyro_noise_density),
+        "acc_bias_rw": float(sensors.acc_bias_rw),
+        "gyro_bias_rw": float(sensors.gyro_bias_rw),
+    }
 
 
 def preintegration_params(

@@ -10,7 +10,7 @@ from backend_samples import R_B_IMU, analytic_recording
 
 from muse_graph.backend import build_problem, run_smoother
 from muse_graph.backend.imu import imu_noise, imu_to_base, preintegrate
-from muse_graph.config import BackendConfig, BackendImuConfig
+from muse_graph.config import BackendConfig, ImuSensorConfig
 from muse_graph.geometry import quat_to_rot, rotvec_to_rot
 from muse_graph.recording import ImuStream
 
@@ -84,14 +84,13 @@ def test_imu_rotated_into_base_with_lever_arm() -> None:
     )
 
 
-def test_noise_from_meta_then_fallback() -> None:
-    extra = {
-        "imu_noise": {"acc_noise_density": 0.01, "gyro_noise_density": 0.0, "acc_bias_rw": 3e-3}
-    }
-    got = imu_noise(BackendImuConfig(gyro_bias_rw=7e-5), extra)
-    assert got["acc_noise_density"] == 0.01, "positive meta density must be used"
-    assert got["gyro_noise_density"] == 2e-4, "zero (noise-off) meta density falls back"
-    assert got["acc_bias_rw"] == 3e-3 and got["gyro_bias_rw"] == 7e-5, "config beats meta"
+def test_noise_comes_from_sensors_only() -> None:
+    """The densities are the sensors: section's, whatever a recording's meta says."""
+    sensors = ImuSensorConfig(acc_noise_density=0.01, gyro_bias_rw=7e-5)
+    got = imu_noise(sensors)
+    assert got["acc_noise_density"] == 0.01, "the configured density must be used"
+    assert got["gyro_bias_rw"] == 7e-5, "the configured bias walk must be used"
+    assert got["gyro_noise_density"] == ImuSensorConfig().gyro_noise_density, "default kept"
 
 
 def test_gravity_prior_levels_the_base() -> None:

@@ -145,7 +145,8 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     iSAM2 must sit at batch's cost. Noisy rocks (Cauchy leg kernel, camera between factors)
     has a weakly observed yaw / gyro-bias-z direction where a relinearize threshold of 0.01
     leaves iSAM2 short of the optimum: cost +0.39% (1e-3: +0.10%, keyframes 5.0 mm apart;
-    with the gyro bias prior from the initial rest; before it, 0.01 gave +0.4% and 18 mm)."""
+    with the gyro bias prior from the initial rest; before it, 0.01 gave +0.4% and 18 mm).
+    With the sensors: datasheet noise instead of the simulator's own (issue 15): +0.22%."""
     # realism off (issue 16): the measured gaps above are for the old recording
     rec = sim("rocks_slippery_trot", duration=20.0, realism="off")
     cfg = Config()
@@ -158,6 +159,6 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     isam, _ = solve_isam2(problem, bc)
     batch = solve_batch(problem, bc)
     c_i, c_b = graph.error(_values_of(isam)), graph.error(_values_of(batch))
-    assert c_i <= c_b * (1 + 2e-3), f"iSAM2 final cost {c_i:.3f} above batch's {c_b:.3f}"
+    assert c_i <= c_b * (1 + 3e-3), f"iSAM2 final cost {c_i:.3f} above batch's {c_b:.3f}"
     d = np.linalg.norm(isam.keyframes.position - batch.keyframes.position, axis=1).max()
     assert d < 1e-2, f"iSAM2 and batch keyframes {d * 1e3:.2f} mm apart (limit 10 mm)"

@@ -38,6 +38,9 @@ def test_legs_and_camera_recover_truth_and_bias(biased, mode: str) -> None:
     cfg.prior.gyro_bias_sigma = 0.5
     cfg.initial_values = "imu"
     cfg.camera.mode = mode  # type: ignore[assignment]
+    # 5 mm / 5 mrad camera factors, as this test was written for (sensors.camera's 1 cm makes the
+    # anchor graph indeterminant at the second keyframe, and the iSAM2 recovery loses o0).
+    cfg.sensors.camera.position_std = cfg.sensors.camera.rotation_std = 0.005
     res = run_smoother(rec, leg, cfg=cfg, outputs=["isam2", "isam2_online", "batch", "fixed_lag"])
     assert list(res) == ["isam2", "isam2_online", "batch", "fixed_lag"], "output names/order"
     gt = rec.groundtruth
@@ -171,8 +174,8 @@ def test_fixed_lag_qr_solves_a_window_cholesky_finds_indeterminant(biased) -> No
     cfg.prior.gyro_bias_sigma = 0.5
     cfg.covariances = False
     cfg.recover = False
-    cfg.imu.gyro_bias_rw = 2e-7
-    cfg.imu.acc_bias_rw = 3e-6
+    cfg.sensors.imu.gyro_bias_rw = 2e-7
+    cfg.sensors.imu.acc_bias_rw = 3e-6
     assert cfg.fixed_lag_factorization == "qr", "QR is the fixed-lag default"
     problem = build_problem(rec, cfg, leg)
     kf = solve_fixed_lag(problem, cfg).keyframes

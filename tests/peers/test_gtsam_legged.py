@@ -44,12 +44,15 @@ def sway() -> tuple[Recording, np.ndarray]:
 @pytest.mark.parametrize("kind", KINDS)
 def test_standing_still_drifts_under_1cm_in_10s(kind: str, still) -> None:
     rec, feet = still
-    res = run_on_feet(rec, feet, np.ones(feet.shape[:2], bool), LEGS, kind)
+    # A ground-truth start (the explicit option) isolates the adapter's drift from levelling.
+    res = run_on_feet(
+        rec, feet, np.ones(feet.shape[:2], bool), LEGS, kind, init_from_groundtruth=True
+    )
     dp, ang, dv = _errors(rec, res)
     assert dp.max() < 0.01, f"{kind}: position drift {dp.max():.4f} m over 10 s standing still"
     assert ang.max() < 0.01, f"{kind}: attitude drift {ang.max():.4f} deg standing still"
     assert dv.max() < 0.001, f"{kind}: velocity {dv.max():.4f} m/s standing still"
-    assert res.init_source == "groundtruth", "ground truth is present: it must seed the peer"
+    assert res.init_source == "groundtruth", "init_from_groundtruth: the truth seeds the peer"
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -57,7 +60,8 @@ def test_swaying_base_with_lever_arm_tracks_truth(kind: str, sway) -> None:
     # 5 cm / 0.2 rad sway over planted feet; the IMU sits 11 cm off the base origin, so dropping
     # the lever arm would cost up to |R r - r| ≈ 2 cm and a wrong IMU rotation metres.
     rec, feet = sway
-    res = run_on_feet(rec, feet, np.ones(feet.shape[:2], bool), LEGS, kind, rest_bias_s=0.0)
+    c = np.ones(feet.shape[:2], bool)
+    res = run_on_feet(rec, feet, c, LEGS, kind, rest_bias_s=0.0, init_from_groundtruth=True)
     dp, ang, dv = _errors(rec, res)
     assert dp.max() < 5e-3, f"{kind}: position error {dp.max():.4f} m on a 5 cm sway"
     assert ang.max() < 0.2, f"{kind}: attitude error {ang.max():.3f} deg on a 0.2 rad sway"
@@ -69,19 +73,29 @@ def test_wrong_imu_frame_is_caught(sway) -> None:
     # to track. Guards the tests above against passing for a frame-blind adapter.
     rec, feet = sway
     res = run_on_feet(
-        rec, feet, np.ones(feet.shape[:2], bool), LEGS, "ekf", T_b_imu=np.eye(4), rest_bias_s=0.0
+        rec,
+        feet,
+        np.ones(feet.shape[:2], bool),
+        LEGS,
+        "ekf",
+        T_b_imu=np.eye(4),
+        rest_bias_s=0.0,
+        init_from_groundtruth=True,
     )
     dp, ang, _ = _errors(rec, res)
     assert ang.max() > 90.0 or dp.max() > 0.5, "an upside-down IMU treated as level went unnoticed"
 
 
-def test_gravity_alignment_without_ground_truth(still) -> None:
+def test_peers_start_from_the_log_by_default(still) -> None:
+    """Ground truth present or not, a peer starts by gravity levelling at rest, like ours."""
     rec, feet = still
-    res = run_on_feet(
+    res = run_on_feet(rec, feet, np.ones(feet.shape[:2], bool), LEGS, "ekf")
+    gt = still[0].groundtruth
+    assert res.init_source == "gravity", "the default start must not read the ground truth"
+    bare = run_on_feet(
         rec.replace(groundtruth=None), feet, np.ones(feet.shape[:2], bool), LEGS, "ekf"
     )
-    gt = still[0].groundtruth
-    assert res.init_source == "gravity"
+    assert np.array_equal(bare.position, res.position), "ground truth changed the default run"
     drift = np.linalg.norm(res.position - res.position[0], axis=1).max()
     assert drift < 0.01, f"gravity-aligned peer drifts {drift:.4f} m standing still"
     tilt = np.degrees(rotation_angle(quat_to_rot(res.quat[0]).T @ quat_to_rot(gt.quat[0])))
@@ -95,8 +109,9 @@ def test_rest_bias_removes_a_constant_gyro_and_acc_bias() -> None:
         imu=type(rec.imu)(t_ns=rec.imu.t_ns, acc=rec.imu.acc + b_a, gyro=rec.imu.gyro + b_g)
     )
     c = np.ones(feet.shape[:2], bool)
-    on = run_on_feet(biased, feet, c, LEGS, "ekf")
-    off = run_on_feet(biased, feet, c, LEGS, "ekf", rest_bias_s=0.0)
+    # Ground-truth start: levelling on the biased accelerometer would tilt the start by b_a/g.
+    on = run_on_feet(biased, feet, c, LEGS, "ekf", init_from_groundtruth=True)
+    off = run_on_feet(biased, feet, c, LEGS, "ekf", rest_bias_s=0.0, init_from_groundtruth=True)
     _, ang_on, _ = _errors(rec, on)
     _, ang_off, _ = _errors(rec, off)
     # 0.015 rad/s of unobservable yaw-rate bias integrates to ~5 deg in 6 s when not removed.
