@@ -24,7 +24,7 @@ NAMES = list(ESTIMATORS)
 
 def _scaled(value: Any) -> Any:
     """Every int or float inside ``value`` (nested dicts and lists) times 10."""
-    if isinstance(value, bool) or isinstance(value, str) or value is None:
+    if isinstance(value, bool | str) or value is None:
         return value
     if isinstance(value, int | float):
         return value * 10

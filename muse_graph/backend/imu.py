@@ -18,6 +18,7 @@ from muse_graph.recording import ImuStream
 F64 = NDArray[np.float64]
 I64 = NDArray[np.int64]
 
+
 @dataclass(frozen=True, eq=False)
 class BaseImu:
     """IMU samples moved to the base origin.

@@ -38,8 +38,8 @@ def initial_state(
     """With ``groundtruth`` (an explicit, labelled option), the ground-truth pose (and
     velocity) at the first IMU time when ground truth covers it.
 
-    Otherwise (the default, like our estimators) align with gravity (:func:`muse_graph.geometry.level_attitude`): the mean
-    specific force over the first ``window_s`` seconds, rotated into the base with R_b_imu
+    Otherwise (the default, like our estimators) align with gravity
+    (:func:`muse_graph.geometry.level_attitude`): the mean specific force over the first ``window_s`` seconds, rotated into the base with R_b_imu
     (3, 3), gives roll and pitch (the robot is assumed at rest); yaw, position and velocity
     start at zero.
     """

@@ -26,12 +26,16 @@ class ImuSimConfig(StrictModel):
 
     imu_rate: float = Field(250.0, gt=0, description="IMU sample rate, Hz")
     acc_noise_density: float = Field(
-        1.7e-3, ge=0, description="accelerometer white-noise density, m/s²/√Hz (Bosch BMI088 "
-        "datasheet BST-BMI088-DS001: 175 µg/√Hz; the same source as sensors.imu)"
+        1.7e-3,
+        ge=0,
+        description="accelerometer white-noise density, m/s²/√Hz (Bosch BMI088 "
+        "datasheet BST-BMI088-DS001: 175 µg/√Hz; the same source as sensors.imu)",
     )
     gyro_noise_density: float = Field(
-        2.4e-4, ge=0, description="gyro white-noise density, rad/s/√Hz (Bosch BMI088 datasheet "
-        "BST-BMI088-DS001: 0.014 °/s/√Hz; the same source as sensors.imu)"
+        2.4e-4,
+        ge=0,
+        description="gyro white-noise density, rad/s/√Hz (Bosch BMI088 datasheet "
+        "BST-BMI088-DS001: 0.014 °/s/√Hz; the same source as sensors.imu)",
     )
     acc_bias_rw: float = Field(3e-4, ge=0, description="accelerometer bias random walk, m/s³/√Hz")
     gyro_bias_rw: float = Field(2e-5, ge=0, description="gyro bias random walk, rad/s²/√Hz")

@@ -94,7 +94,7 @@ def test_static_attitude_bias_and_nees(sim, robot) -> None:
         gt_rotation_noise=0.0,
         gt_position_noise=0.0,
     )
-    noise = rec.meta.extra["imu_noise"]
+    noise = rec.meta.extra["simulation"]["imu_noise"]
     cam_rot = rec.meta.extra["simulation"]["camera_noise"]["rotation"]
     rate = 1e9 / float(np.median(np.diff(rec.imu.t_ns)))
     g = rec.meta.gravity

@@ -44,7 +44,9 @@ def test_cached_recording_equals_fresh_simulation(
         )
         assert rec.feet is not None and fresh.feet is not None and rec.feet.gt_slip is not None
         assert np.array_equal(rec.feet.gt_slip, fresh.feet.gt_slip), "slip labels differ"
-        assert rec.meta.extra["imu_noise"] == fresh.meta.extra["imu_noise"], "noise specs lost"
+        assert (
+            rec.meta.extra["simulation"]["imu_noise"] == fresh.meta.extra["simulation"]["imu_noise"]
+        ), "noise specs lost"
 
 
 def test_cache_key_separates_arguments_and_replaces_bad_entries(

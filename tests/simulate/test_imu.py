@@ -136,7 +136,7 @@ def allan_deviation(x: np.ndarray, m: int) -> np.ndarray:
 
 def test_allan_deviation_at_one_second_matches_the_densities(sim):
     rec = sim("static", duration=STATIC_S, noise=True)
-    noise = rec.meta.extra["imu_noise"]
+    noise = rec.meta.extra["simulation"]["imu_noise"]
     m = round(rec.imu.t_s.size / rec.duration_s)  # samples per second
     for name, x in (("acc", rec.imu.acc), ("gyro", rec.imu.gyro)):
         nd = noise[f"{name}_noise_density"]
@@ -163,5 +163,7 @@ def test_acc_bias_zero_removes_the_accelerometer_bias(sim):
     sigma = 1.7e-3 * np.sqrt(250.0)
     err = np.abs(rec.imu.acc.mean(axis=0) - [0.0, 0.0, -9.81])
     assert (err < 5 * sigma / np.sqrt(n)).all(), f"mean acc off the ideal by {err} with no bias"
-    assert rec.meta.extra["imu_noise"]["acc_bias_rw"] == 0.0, "meta must say the walk is off"
+    assert rec.meta.extra["simulation"]["imu_noise"]["acc_bias_rw"] == 0.0, (
+        "meta must say the walk is off"
+    )
     assert np.linalg.norm(rec.imu.gyro.mean(axis=0)) > 0.003, "the gyro bias stays on"

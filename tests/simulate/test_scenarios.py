@@ -91,7 +91,7 @@ def test_meta_describes_the_recording(sim):
     assert np.allclose(Tc[:3, :3] @ [0, 0, 1], [np.cos(0.1745), 0, -np.sin(0.1745)], atol=1e-3), (
         "camera optical axis looks forward and slightly down"
     )
-    assert m.extra["imu_noise"] == {
+    assert m.extra["simulation"]["imu_noise"] == {
         "acc_noise_density": 1.7e-3,
         "gyro_noise_density": 2.4e-4,
         "acc_bias_rw": 3e-4,
@@ -100,7 +100,7 @@ def test_meta_describes_the_recording(sim):
     info = m.extra["simulation"]
     assert info["scenario"] == "flat_trot" and info["seed"] == 0 and info["noise"] is True
     ideal = sim("flat_trot", duration=DUR, noise=False)
-    assert all(v == 0.0 for v in ideal.meta.extra["imu_noise"].values()), (
+    assert all(v == 0.0 for v in ideal.meta.extra["simulation"]["imu_noise"].values()), (
         "noise off: zero densities"
     )
 

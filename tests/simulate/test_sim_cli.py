@@ -42,7 +42,9 @@ def test_simulate_writes_a_readable_recording(tmp_path, fmt, name):
     np.testing.assert_allclose(back.groundtruth.position, ref.groundtruth.position, atol=1e-9)
     assert np.array_equal(back.feet.gt_contact, ref.feet.gt_contact), "contact labels"
     assert np.array_equal(back.feet.gt_slip, ref.feet.gt_slip), "slip labels"
-    assert back.meta.extra["imu_noise"] == ref.meta.extra["imu_noise"], "imu_noise in meta"
+    assert (
+        back.meta.extra["simulation"]["imu_noise"] == ref.meta.extra["simulation"]["imu_noise"]
+    ), "imu_noise in meta"
     np.testing.assert_allclose(
         np.asarray(back.meta.T_b_imu), np.asarray(ref.meta.T_b_imu), atol=1e-12
     )
