@@ -39,9 +39,9 @@ def initial_state(
     velocity) at the first IMU time when ground truth covers it.
 
     Otherwise (the default, like our estimators) align with gravity
-    (:func:`muse_graph.geometry.level_attitude`): the mean specific force over the first ``window_s`` seconds, rotated into the base with R_b_imu
-    (3, 3), gives roll and pitch (the robot is assumed at rest); yaw, position and velocity
-    start at zero.
+    (:func:`muse_graph.geometry.level_attitude`): the mean specific force over the first
+    ``window_s`` seconds, rotated into the base with R_b_imu (3, 3), gives roll and pitch (the
+    robot is assumed at rest); yaw, position and velocity start at zero.
     """
     t0 = int(rec.imu.t_ns[0])
     gt = rec.groundtruth
