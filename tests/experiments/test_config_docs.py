@@ -77,6 +77,7 @@ def test_ablation_configs_differ_only_where_intended() -> None:
     assert "camera" not in nocam.estimators, "no camera baseline without a camera"
     same = nocam.model_dump()
     same["frontend"]["slip"]["enabled"] = False
+    same["backend"]["leg"]["kernel"] = "none"  # the Cauchy kernel is a slip mechanism too
     assert same == noslip.model_dump(), "the two proprioceptive configs differ only in slip"
 
 
