@@ -73,3 +73,20 @@ def test_trajectory_unchanged_bit_for_bit(
         "when only the simulator's truth changed"
     )
     assert np.array_equal(ta.quats, tb.quats), f"{name}: attitudes changed"
+
+
+def test_anchor_mode_ignores_the_cameras_variances() -> None:
+    """Anchor mode is where ``use_pose_var`` would read the camera's (simulated, exact)
+    variances: off by default, so scaling them by 10 must not move the smoother."""
+    rec = simulate("rocks_slippery_trot", duration=7.0, seed=3)
+    cfg = Config()
+    cfg.backend.camera.mode = "anchor"
+    assert not cfg.backend.camera.use_pose_var, "no estimator uses a recording's variances"
+    a = run_estimators(rec, cfg, ["isam2"]).trajectories["isam2"]
+    b = run_estimators(_tampered(rec), cfg, ["isam2"]).trajectories["isam2"]
+    assert np.array_equal(a.positions, b.positions), (
+        f"anchor-mode isam2 moved by {np.abs(a.positions - b.positions).max():.3g} m"
+    )
+    cfg.backend.camera.use_pose_var = True  # opting in must read them: the test can fail
+    c = run_estimators(_tampered(rec), cfg, ["isam2"]).trajectories["isam2"]
+    assert not np.array_equal(a.positions, c.positions), "use_pose_var had no effect"
