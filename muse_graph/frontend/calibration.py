@@ -242,7 +242,7 @@ def fallback(legs: tuple[str, ...], cols: list[list[int]], cfg: FrontendConfig, 
         acc_std=None,
         q_std=[np.zeros(len(c)) for c in cols],
         dq_source=tuple(src for _ in legs),
-        dq_std=[np.full(len(c), lo.joint_velocity_std) for c in cols],
+        dq_std=[np.full(len(c), cfg.sensors.joints.velocity_std) for c in cols],
         notes=notes,
     )
 
@@ -326,7 +326,7 @@ def calibrate(
         src, std = choose_dq(J_rest, cols, s_rec, s_fd, lo.dq_source)
     else:  # legs with different joint counts: the configured source and noise
         src = tuple("recording" if has_dq else "finite_difference" for _ in legs)
-        std = [np.full(len(c), lo.joint_velocity_std) for c in cols]
+        std = [np.full(len(c), cfg.sensors.joints.velocity_std) for c in cols]
     return Calibration(
         legs=legs,
         rest_s=(float(rest.t0_ns - t[0]) * 1e-9, float(rest.t1_ns - t[0]) * 1e-9),

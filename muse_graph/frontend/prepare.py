@@ -337,7 +337,7 @@ def leg_inputs(
     Jacobians; cols: each leg's columns of nv; v_all (N, nv) rad/s; omega (N, 3) rad/s."""
     cal = calib.calibration
     lo = cfg.leg_odometry
-    dq_std: float | F64 = lo.joint_velocity_std
+    dq_std: float | F64 = cfg.sensors.joints.velocity_std
     # Only each leg's own joints move its foot: keep those Jacobian columns (N, L, 3, n_l).
     if len({len(c) for c in cols}) == 1:
         J = np.stack([J[:, i][:, :, c] for i, c in enumerate(cols)], axis=1)
