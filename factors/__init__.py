@@ -1,5 +1,6 @@
 """Custom GTSAM factors of muse-graph: plain error functions plus factor builders.
 
+- :mod:`factors.foothold`: stance-foot position in the base on (Pose3, world foothold Point3).
 - :mod:`factors.leg_velocity`: base-frame leg-odometry velocity on (Pose3, world velocity).
 - :mod:`factors.camera`: camera relative-pose (between), absolute-pose and drifting-anchor
   factors through ``T_b_c``.
@@ -13,6 +14,7 @@ from factors.camera import (
     camera_between_factor,
     camera_to_base_covariance,
 )
+from factors.foothold import foothold_covariance, foothold_error, foothold_factor
 from factors.leg_velocity import leg_velocity_error, leg_velocity_factor
 from factors.noise import KERNELS, gaussian_noise, leg_velocity_noise, with_kernel
 
@@ -23,6 +25,9 @@ __all__ = [
     "camera_anchor_factor",
     "camera_between_factor",
     "camera_to_base_covariance",
+    "foothold_covariance",
+    "foothold_error",
+    "foothold_factor",
     "gaussian_noise",
     "leg_velocity_error",
     "leg_velocity_factor",
