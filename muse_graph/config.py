@@ -633,6 +633,29 @@ class BackendPriorConfig(StrictModel):
     )
 
 
+class BackendFootholdConfig(StrictModel):
+    """Foothold factors (``backend.leg.model: foothold | both``)."""
+
+    joint_std: float = Field(
+        0.005, gt=0, description="joint-position noise through the foot Jacobian (σ_q² J Jᵀ), rad"
+    )
+    roll_sigma: float = Field(
+        0.005,
+        ge=0,
+        description="isotropic sigma of the contact point rolling on a rounded foot, m (about "
+        "foot radius × the shank's angle change in a stance)",
+    )
+    min_sigma: float = Field(
+        0.003, ge=0, description="isotropic floor (link-length and offset errors), m"
+    )
+    walk_sigma: float = Field(
+        0.02,
+        ge=0,
+        description="random walk of the foothold between consecutive keyframes of one stance "
+        "(micro-slip, rolling), m/√s; 0: one foothold variable per stance",
+    )
+
+
 class BackendLegConfig(StrictModel):
     """Leg-velocity factors from the front end's stance-leg base velocity."""
 
@@ -677,6 +700,15 @@ class BackendLegConfig(StrictModel):
         gt=0,
         description="robust kernel width, sigmas of the whole 3-D error (its squared norm "
         "averages 3 for an inlier; why 3: BENCHMARKS.md §D.5)",
+    )
+    model: Literal["velocity", "foothold", "both"] = Field(
+        "velocity",
+        description="leg factors: velocity (one base-velocity factor per keyframe), foothold "
+        "(each stance phase a world foothold tied to the pose by the FK foot position at each "
+        "keyframe), or both",
+    )
+    foothold: BackendFootholdConfig = Field(
+        default_factory=BackendFootholdConfig, description="foothold factors"
     )
 
 

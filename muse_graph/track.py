@@ -27,6 +27,8 @@ _SHAPES: dict[str, tuple[int | str, ...]] = {
     "p_w": (3,),
     "v_w": (3,),
     "gyro_bias": (3,),
+    "feet_b": ("L", 3),
+    "feet_jjt_b": ("L", 3, 3),
 }
 _STATE = ("R_wb", "p_w", "v_w")
 
@@ -53,6 +55,9 @@ class FrontendTrack:
     world, m; v_w (N, 3) base velocity in world, m/s. Without them the smoother levels its prior
     by gravity, does not transport leg samples, and bridges IMU gaps at constant velocity.
     gyro_bias: optional (N, 3) gyro bias in the base frame, rad/s.
+    feet_b: optional (N, L, 3) foot positions in the base frame (forward kinematics), m;
+    feet_jjt_b: optional (N, L, 3, 3) J Jᵀ of each foot's Jacobian w.r.t. its leg's joints,
+    m²/rad² (times the encoder variance: the FK covariance). Both needed for foothold factors.
 
     A missing required field raises TypeError naming it; a wrong shape raises ValueError naming
     the field and both shapes.
@@ -68,6 +73,8 @@ class FrontendTrack:
     p_w: F64 | None = None
     v_w: F64 | None = None
     gyro_bias: F64 | None = None
+    feet_b: F64 | None = None
+    feet_jjt_b: F64 | None = None
 
     def __post_init__(self) -> None:
         t = np.asarray(self.t_ns)

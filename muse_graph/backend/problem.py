@@ -22,6 +22,7 @@ from factors import leg_velocity_factor
 from factors.noise import leg_velocity_noise
 from muse_graph.backend.camera import CameraTerms
 from muse_graph.backend.errors import SmootherError
+from muse_graph.backend.footholds import foothold_terms
 from muse_graph.backend.gaps import bridge_gap, front_turn, leg_motion
 from muse_graph.backend.imu import (
     BaseImu,
@@ -67,7 +68,8 @@ UNTRANSPORTED_WINDOW_S = 0.02  # leg averaging window without IMU transport (5 s
 class Step:
     """What keyframe k adds: ``factors`` and the initial ``values`` of X(k), V(k), B(k) (and of
     a new camera anchor). ``pim`` preintegrates keyframe k−1 -> k (None at k = 0 and across an
-    IMU gap); ``anchor``: the key of the camera anchor keyframe k's camera factor uses, or None."""
+    IMU gap); ``anchor``: the key of the camera anchor keyframe k's camera factor uses, or None;
+    ``footholds``: the foothold keys F(j) keyframe k's foothold factors use."""
 
     k: int
     t_ns: int
@@ -76,6 +78,7 @@ class Step:
     pim: gtsam.PreintegratedCombinedMeasurements | None = None
     n_custom: int = 0
     anchor: int | None = None
+    footholds: list[int] = field(default_factory=list)
 
 
 @dataclass(eq=False)
@@ -135,6 +138,8 @@ class Problem:
                 if f is None or not set(f.keys()) & mine:
                     continue
                 name = _FACTOR_NAMES.get(type(f).__name__, type(f).__name__)
+                if any(chr(gtsam.Symbol(key).chr()) == "f" for key in list(f.keys())):
+                    name = "foothold"
                 if name == "IMU":
                     name = f"IMU to x{k + 1}" if step.k == k + 1 else f"IMU from x{k - 1}"
                 elif name == "gap bridge" and step.pim is not None:
@@ -361,7 +366,9 @@ def _legs(rec: Recording, inp: _Inputs) -> LegMeasurements | None:
     """Leg velocity per keyframe (None: legs off or no front end), transported with the IMU
     when the track has attitudes and ``leg.transport`` is on."""
     cfg = inp.cfg
-    if not cfg.leg.enabled or inp.track is None or inp.at_imu is None:
+    if not cfg.leg.enabled or cfg.leg.model == "foothold" or inp.at_imu is None:
+        return None
+    if inp.track is None:
         return None
     transport = None
     R_wb = inp.at_imu.R_wb
@@ -428,6 +435,9 @@ def build_problem(
     if cfg.initial_values == "frontend" and (track is None or not track.has_state):
         warnings.append("no front-end result: initial values from pim.predict")
     legs = _legs(rec, inp)
+    feet = foothold_terms(cfg.leg, inp.at_imu, inp.kf, inp.kf_t)
+    if feet is None and cfg.leg.enabled and cfg.leg.model != "velocity" and track is not None:
+        warnings.append("backend.leg.model needs the track's foot positions: no foothold factors")
     cam = _camera(rec, inp)
     steps: list[Step] = []
     nav = prior.nav
@@ -444,7 +454,9 @@ def build_problem(
             cam.add(g, k, nav.pose())
         values = insert_state(gtsam.Values(), k, nav.pose(), nav.velocity(), bias)
         anchor = None if cam is None else cam.add_anchor(g, values, k, nav.pose())
-        steps.append(Step(k, int(inp.kf_t[k]), g, values, pim, n_custom, anchor))
+        fk = [] if feet is None else feet.add(g, values, k, nav.pose())
+        step = Step(k, int(inp.kf_t[k]), g, values, pim, n_custom + len(fk), anchor, fk)
+        steps.append(step)
     warnings.extend(_coverage(legs, cam, inp.kf.size))
     r1_factor = None if legs is None else legs.r1_factor
     return Problem(inp.imu, inp.params, inp.kf, inp.kf_t, steps, warnings, inp.noise, r1_factor)

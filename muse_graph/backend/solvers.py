@@ -80,6 +80,8 @@ def _failure(problem: Problem, err: Exception, where: str) -> tuple[int | None, 
         return None, f"{where}: GTSAM failed: {str(err).strip().splitlines()[0]}"
     k = int(gtsam.Symbol(key).index())
     sym = gtsam.Symbol(key).string()
+    if chr(gtsam.Symbol(key).chr()) == "f":
+        return None, f"{where}: indeterminant system near foothold {sym}"
     if chr(gtsam.Symbol(key).chr()) == "o":
         return k, f"{where}: indeterminant system near {problem.describe_key(key)}"
     head = f"{where}: indeterminant system near {sym} ({problem.describe_keyframe(k)})"
@@ -137,7 +139,8 @@ def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
     needs an entry (GTSAM looks each one up unchecked)."""
     m = gtsam.ISAM2ThresholdMap()
     pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
-    for c, vec in (("x", pose), ("o", pose), ("v", np.full(3, thr)), ("b", np.full(6, thr))):
+    vecs = (("x", pose), ("o", pose), ("f", np.full(3, pos)), ("v", np.full(3, thr)))
+    for c, vec in (*vecs, ("b", np.full(6, thr))):
         m.insert((c, vec))
     return m
 
@@ -208,12 +211,21 @@ def _incremental_update(
 
 
 def _insert_anchors(values: gtsam.Values, step: Step) -> None:
-    """Copy the step's other new values (a camera anchor, Pose3) into ``values``: they keep
-    their initial value, while X, V and B come from the prediction."""
-    new_keys = step.values.keys()  # gtsam.Values is not iterable
-    for key in new_keys:
-        if not values.exists(key):
-            values.insert(key, step.values.atPose3(key))
+    """Copy the step's other new values (a camera anchor, Pose3; footholds, Point3) into
+    ``values``: they keep their initial value, while X, V and B come from the prediction."""
+    _copy_missing(values, step.values, step.values.keys())  # gtsam.Values is not iterable
+
+
+def _copy_missing(dst: gtsam.Values, src: gtsam.Values, keys: list[int]) -> None:
+    """Copy ``keys`` that ``dst`` lacks from ``src``: footholds (F) as Point3, the rest as
+    Pose3 (camera anchors; X, V, B are copied by :func:`copy_state`)."""
+    for key in keys:
+        if dst.exists(key) or not src.exists(key):
+            continue
+        if chr(gtsam.Symbol(key).chr()) == "f":
+            dst.insert(key, src.atPoint3(key))
+        else:
+            dst.insert(key, src.atPose3(key))
 
 
 def _init_values(
@@ -335,6 +347,10 @@ def _latest_states(
     for j in range(k_now + 1):
         src = cur if cur.exists(X(j)) else (vals if j == k_now else problem.steps[j].values)
         copy_state(lin, src, j)
+        # Anchors and footholds first seen at keyframe j.
+        extra = vals if j == k_now else problem.steps[j].values
+        _copy_missing(lin, cur, extra.keys())
+        _copy_missing(lin, extra, extra.keys())
     return lin
 
 
@@ -450,6 +466,8 @@ def solve_fixed_lag(
         stamps = {X(k): t_now, V(k): t_now, B(k): t_now}
         if step.anchor is not None:
             stamps[step.anchor] = t_now  # an anchor stays while its keyframes are in the window
+        for key in step.footholds:
+            stamps[key] = t_now  # a foothold stays while a keyframe that sees it is in the window
         _incremental_update(
             problem, cfg, _fl_update(smoother, stamps), step.factors, vals,
             smoother.calculateEstimate, warnings, f"fixed-lag update at t={t_now:.3f} s",

@@ -152,6 +152,8 @@ class FilterPipeline:
             slip=out.slip,
             leg_velocity_b=out.leg_v,
             leg_velocity_cov_b=out.leg_cov,
+            feet_b=prep.sensors.p_feet,
+            feet_jjt_b=prep.feet_jjt,
             step_time_s=out.step,
             warnings=warnings,
             nlo_quat=out.nlo_q,

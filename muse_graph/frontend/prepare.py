@@ -18,6 +18,7 @@ from muse_graph.errors import RecordingError
 from muse_graph.frontend.attitude import robust_initial_attitude
 from muse_graph.frontend.camera import map_camera, no_camera
 from muse_graph.frontend.contact import hysteresis, resolve_mode
+from muse_graph.frontend.feet import foot_jacobian_products
 from muse_graph.frontend.kernel import (
     AID_CONSTANT,
     AID_KF,
@@ -51,6 +52,7 @@ class Prepared:
 
     t: (N,) step stamps, ns; legs: leg names, the column order of the (N, L) inputs; params,
     sensors, camera: the kernel's named inputs (C-contiguous); warnings: notes so far.
+    feet_jjt: (N, L, 3, 3) J Jᵀ of the foot positions for the smoother's foothold factors.
     """
 
     t: I64
@@ -59,6 +61,7 @@ class Prepared:
     sensors: SensorInputs
     camera: CameraInputs
     warnings: list[str]
+    feet_jjt: F64 | None = None
 
 
 _AID_MODES = {"constant": AID_CONSTANT, "leg_observer": AID_LEG_OBSERVER, "kf_acceleration": AID_KF}
@@ -380,4 +383,5 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
         sensors=contiguous(sensors),
         camera=contiguous(camera),
         warnings=warnings,
+        feet_jjt=foot_jacobian_products(robot, q_all),
     )

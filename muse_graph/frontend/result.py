@@ -39,6 +39,8 @@ class FilterResult:
     leg_velocity_b: (N, 3) fused leg-odometry base velocity in the base frame, m/s; NaN where no
     leg is in stance. leg_velocity_cov_b: (N, 3, 3) its covariance R1 (including slip inflation),
     base frame, m²/s²; NaN where no leg is in stance.
+    feet_b: optional (N, L, 3) foot positions in the base (forward kinematics), m;
+    feet_jjt_b: optional (N, L, 3, 3) J Jᵀ of their joint Jacobians, m²/rad².
     step_time_s: (N,) compute time of each filter step (the compiled kernel), s.
     warnings: human-readable notes, e.g. "yaw is gyro-only (camera off)".
     nlo_quat, nlo_gyro_bias: (N, 4), (N, 3) the nonlinear observer's own estimate (the XKF's
@@ -66,6 +68,8 @@ class FilterResult:
     nlo_gyro_bias: F64 | None = None
     compile_s: float = 0.0
     runtime_s: float = 0.0
+    feet_b: F64 | None = None
+    feet_jjt_b: F64 | None = None
 
     def __len__(self) -> int:
         return int(self.t_ns.size)
@@ -111,6 +115,8 @@ class FilterResult:
             p_w=self.position,
             v_w=self.velocity,
             gyro_bias=self.gyro_bias,
+            feet_b=self.feet_b,
+            feet_jjt_b=self.feet_jjt_b,
         )
 
     def to_trajectory(self, name: str = "filter") -> Trajectory:
