@@ -1,0 +1,102 @@
+"""Foothold factors in the graph: stance phases, foothold variables, and what they observe, on
+analytic data whose feet stand still in the world (so p_b = R_wbᵀ (F − p_wb) exactly)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import gtsam
+import numpy as np
+import pytest
+from backend_samples import analytic_recording
+
+from muse_graph.backend import build_problem, run_smoother
+from muse_graph.backend.footholds import stance_ids
+from muse_graph.config import BackendConfig
+
+ACC_BIAS = np.array([0.04, -0.03, 0.05])  # m/s², in the IMU, unknown to the prior (mean 0)
+FEET_W = np.array([[1.3, 2.2, 0.0], [1.3, 1.8, 0.0], [0.7, 2.2, 0.0], [0.7, 1.8, 0.0]])
+STEP_W = np.array([0.15, 0.05, 0.0])  # where leg 0 lands after its swing
+
+
+def test_stance_ids_number_each_touchdown_once() -> None:
+    contact = np.array([[1, 0], [1, 0], [0, 1], [1, 1], [1, 0], [0, 0], [1, 1]], dtype=bool)
+    ids = stance_ids(contact)
+    assert ids[:2, 0].tolist() == [ids[0, 0]] * 2 and ids[0, 0] >= 0, "one stance, one id"
+    assert ids[2, 0] == -1 and ids[5, 0] == -1 and ids[5, 1] == -1, "swing is -1"
+    assert ids[3, 0] == ids[4, 0] != ids[0, 0], "a touchdown starts a new stance"
+    assert ids[2, 1] == ids[3, 1] != ids[6, 1], "leg 1: two stances"
+    stances = {int(i) for i in ids.ravel() if i >= 0}
+    assert len(stances) == 5, f"five touchdowns in all, got ids {sorted(stances)}"
+
+
+def _footed(duration: float = 4.0, swing: tuple[float, float] = (1.5, 2.0)):
+    """The analytic recording with an unknown accelerometer bias, and its track with four
+    feet fixed in the world; leg 0 swings during ``swing`` s and lands at FEET_W[0] + STEP_W."""
+    rec, track = analytic_recording(duration=duration, camera_rate=None, acc_bias=ACC_BIAS)
+    gt = rec.groundtruth
+    assert gt is not None
+    t = (track.t_ns - track.t_ns[0]) * 1e-9
+    R = np.asarray([gtsam.Rot3.Quaternion(*q).matrix() for q in gt.quat])
+    feet_w = np.repeat(FEET_W[None], t.size, axis=0)
+    feet_w[t >= swing[1], 0] += STEP_W
+    feet_b = np.einsum("nji,nlj->nli", R, feet_w - gt.position[:, None, :])
+    contact = np.ones((t.size, 4), dtype=bool)
+    contact[(t >= swing[0]) & (t < swing[1]), 0] = False
+    jjt = np.tile(0.09 * np.eye(3), (t.size, 4, 1, 1))  # a 0.3-m lever arm
+    track = replace(track, contact=contact, feet_b=feet_b, feet_jjt_b=jjt)
+    return rec, track, feet_w
+
+
+def _cfg(model: str) -> BackendConfig:
+    cfg = BackendConfig()
+    cfg.prior.source = "groundtruth"
+    cfg.initial_values = "imu"
+    cfg.leg.model = model  # type: ignore[assignment]
+    cfg.leg.foothold.walk_sigma = 0.0
+    cfg.covariances = False
+    return cfg
+
+
+def test_one_foothold_per_stance_and_a_factor_per_stance_keyframe() -> None:
+    rec, track, _ = _footed()
+    problem = build_problem(rec, _cfg("foothold"), track)
+    keys = {k for s in problem.steps for k in s.footholds}
+    assert len(keys) == 5, f"legs 1-3: one stance each, leg 0: two; got {len(keys)} footholds"
+    in_swing = [s for s in problem.steps if 1.5 <= problem.time_s(s.k) < 2.0]
+    assert in_swing and all(len(s.footholds) == 3 for s in in_swing), "no factor in swing"
+    assert all(s.n_custom == len(s.footholds) for s in problem.steps), "no velocity factors"
+
+
+@pytest.mark.parametrize("solver", ["batch", "isam2", "fixed_lag"])
+def test_footholds_observe_position_and_the_accelerometer_bias(solver: str) -> None:
+    """IMU only, an unknown 0.07 m/s² bias drifts ½ b t² ≈ 0.5 m in 4 s; fixed footholds make
+    the position observable, so the smoother stays on the truth (within 1 cm: the footholds'
+    ~6 mm sigma per factor, averaged)."""
+    rec, track, feet_w = _footed()
+    gt = rec.groundtruth
+    assert gt is not None
+    imu_only = _cfg("velocity")
+    imu_only.leg.enabled = False
+    drift = run_smoother(rec, track, imu_only, outputs=[solver])[solver]
+    res = run_smoother(rec, track, _cfg("foothold"), outputs=[solver])[solver]
+    idx = np.searchsorted(gt.t_ns, res.keyframes.t_ns)
+    err = np.linalg.norm(res.keyframes.position - gt.position[idx], axis=1).max()
+    err0 = np.linalg.norm(drift.keyframes.position - gt.position[idx], axis=1).max()
+    assert err0 > 0.1, f"the bias must make IMU-only drift (got {err0:.3f} m)"
+    assert err < 0.01, f"{solver}: footholds keep the base within 1 cm, got {err:.4f} m"
+
+
+def test_batch_finds_the_footholds_where_the_feet_stand() -> None:
+    """Each foothold variable of the optimum lies at its foot's world position (the one it
+    had during the stance that the variable stands for), within 1 cm."""
+    rec, track, feet_w = _footed()
+    problem = build_problem(rec, _cfg("foothold"), track)
+    est = gtsam.LevenbergMarquardtOptimizer(problem.graph(), problem.initial()).optimize()
+    t_kf = problem.kf_t_ns
+    row = np.searchsorted(track.t_ns, t_kf)
+    for step in problem.steps:
+        for key in step.footholds:
+            got = est.atPoint3(key)
+            d = np.linalg.norm(feet_w[row[step.k]] - got, axis=1).min()
+            assert d < 0.01, f"foothold {gtsam.Symbol(key).string()} is {d:.4f} m off any foot"
