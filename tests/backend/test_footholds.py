@@ -73,7 +73,7 @@ def test_footholds_observe_position_and_the_accelerometer_bias(solver: str) -> N
     """IMU only, an unknown 0.07 m/s² bias drifts ½ b t² ≈ 0.5 m in 4 s; fixed footholds make
     the position observable, so the smoother stays on the truth (within 1 cm: the footholds'
     ~6 mm sigma per factor, averaged)."""
-    rec, track, feet_w = _footed()
+    rec, track, _ = _footed()
     gt = rec.groundtruth
     assert gt is not None
     imu_only = _cfg("velocity")
