@@ -701,6 +701,13 @@ class BackendLegConfig(StrictModel):
         description="robust kernel width, sigmas of the whole 3-D error (its squared norm "
         "averages 3 for an inlier; why 3: BENCHMARKS.md §D.5)",
     )
+    correlation_time_s: float = Field(
+        0.0,
+        ge=0,
+        description="correlation time of the leg-velocity errors within a keyframe, s: each "
+        "average's covariance grows by (1 + ρ)/(1 − ρ), ρ = exp(−dt/τ) (an effective sample "
+        "count, at most all samples worth one); 0: white samples",
+    )
     model: Literal["velocity", "foothold", "both"] = Field(
         "velocity",
         description="leg factors: velocity (one base-velocity factor per keyframe), foothold "

@@ -77,6 +77,17 @@ def _windows(t_kf_ns: I64, window_s: float | None) -> tuple[I64, I64]:
     return lo, hi
 
 
+def correlation_gain(m: int, dt_s: float, tau_s: float) -> float:
+    """Variance inflation of the mean of m samples dt_s apart whose errors are correlated as
+    exp(−|Δt|/tau_s) (AR(1), ρ = exp(−dt/τ)): for m ≫ 1 the mean's variance is
+    (σ²/m)(1 + ρ)/(1 − ρ) instead of σ²/m, i.e. an effective sample count m (1 − ρ)/(1 + ρ).
+    Capped at m (fully correlated samples are worth one); 1 for tau_s = 0 (white)."""
+    if tau_s <= 0 or m <= 1 or dt_s <= 0:
+        return 1.0
+    rho = float(np.exp(-dt_s / tau_s))
+    return float(min((1 + rho) / (1 - rho), m))
+
+
 def leg_velocity_at(
     leg: FrontendTrack,
     t_kf_ns: I64,
@@ -84,6 +95,7 @@ def leg_velocity_at(
     slip_mode: Literal["inflated", "drop"] = "inflated",
     transport: VelocityTransport | None = None,
     calibrate: bool = False,
+    corr_time_s: float = 0.0,
 ) -> LegMeasurements:
     """Average the front end's fused leg velocity over each keyframe's window [t_k − w/2,
     t_k + w/2) (``window_s`` = w), or over the keyframe's cell when ``window_s`` is None.
@@ -97,6 +109,9 @@ def leg_velocity_at(
     the average's covariance is mean(R1, rotated to t_k)/n. With ``slip_mode="drop"`` samples
     where a stance leg slips are left out. With ``calibrate`` (needs ``transport``) each R1 is
     first rescaled by the factor :func:`scatter_factor` finds in the samples' own spread.
+    ``corr_time_s`` > 0 models errors correlated over that time (foot roll, compliance, link
+    lengths, dq filtering: what the within-cell scatter cannot see), inflating each average's
+    covariance by :func:`correlation_gain`.
     """
     t = leg.t_ns
     lo_t, hi_t = _windows(t_kf_ns, window_s)
@@ -122,6 +137,7 @@ def leg_velocity_at(
             if m:
                 v[k] = v_all[sl][ok].mean(axis=0)
                 cov[k] = c_all[sl][ok].mean(axis=0) / m
+                cov[k] *= correlation_gain(m, _spacing(t[sl][ok]), corr_time_s)
         return LegMeasurements(v, cov, slipping, n)
 
     j_all = nearest_index(transport.t_ns, t)
@@ -152,7 +168,13 @@ def leg_velocity_at(
         v[k] = v_k.mean(axis=0)
         A = R_ki @ L_all[idx]
         cov[k] = np.einsum("nij,jl,nkl->ik", A, F, A) / (m * m)
+        cov[k] *= correlation_gain(m, _spacing(t[idx]), corr_time_s)
     return LegMeasurements(v, cov, slipping, n, F)
+
+
+def _spacing(t_ns: I64) -> float:
+    """Mean spacing of sorted sample times (m,) ns, in s (0 for fewer than two)."""
+    return float(t_ns[-1] - t_ns[0]) * 1e-9 / (t_ns.size - 1) if t_ns.size > 1 else 0.0
 
 
 MIN_CELL_SAMPLES = 5  # fewer samples give too noisy a spread to calibrate with

@@ -380,7 +380,8 @@ def _legs(rec: Recording, inp: _Inputs) -> LegMeasurements | None:
         # Untransported samples keep the gait's velocity changes: average only a few.
         window = UNTRANSPORTED_WINDOW_S
     calibrate = cfg.leg.r1 == "scatter" and transport is not None
-    return leg_velocity_at(inp.track, inp.kf_t, window, cfg.leg.slip, transport, calibrate)
+    tau = cfg.leg.correlation_time_s
+    return leg_velocity_at(inp.track, inp.kf_t, window, cfg.leg.slip, transport, calibrate, tau)
 
 
 def _leg_factor(
