@@ -649,10 +649,11 @@ class BackendFootholdConfig(StrictModel):
         0.003, ge=0, description="isotropic floor (link-length and offset errors), m"
     )
     walk_sigma: float = Field(
-        0.02,
+        0.0,
         ge=0,
         description="random walk of the foothold between consecutive keyframes of one stance "
-        "(micro-slip, rolling), m/√s; 0: one foothold variable per stance",
+        "(micro-slip, rolling), m/√s; 0: one foothold variable per stance (real iCub, "
+        "foothold only: isam2 ATE 5.0 mm with 0, 8.2 mm with 0.002)",
     )
 
 

@@ -100,3 +100,25 @@ def test_batch_finds_the_footholds_where_the_feet_stand() -> None:
             got = est.atPoint3(key)
             d = np.linalg.norm(feet_w[row[step.k]] - got, axis=1).min()
             assert d < 0.01, f"foothold {gtsam.Symbol(key).string()} is {d:.4f} m off any foot"
+
+
+def test_a_random_walk_links_the_keyframes_of_one_stance() -> None:
+    """walk_sigma > 0: each stance keyframe has its own foothold, linked to the previous one of
+    the same stance with σ_walk √Δt, never across a swing (one link fewer per stance than
+    keyframes)."""
+    rec, track, _ = _footed()
+    cfg = _cfg("foothold")
+    cfg.leg.foothold.walk_sigma = 0.01
+    problem = build_problem(rec, cfg, track)
+    n_feet = sum(len(s.footholds) for s in problem.steps)
+    assert len({k for s in problem.steps for k in s.footholds}) == n_feet, "one key per factor"
+    links = [
+        s.factors.at(i)
+        for s in problem.steps
+        for i in range(s.factors.size())
+        if isinstance(s.factors.at(i), gtsam.BetweenFactorPoint3)
+    ]
+    assert len(links) == n_feet - 5, f"{n_feet} footholds in 5 stances need {n_feet - 5} links"
+    dt = float(problem.kf_t_ns[1] - problem.kf_t_ns[0]) * 1e-9
+    sigma = links[0].noiseModel().sigmas()
+    np.testing.assert_allclose(sigma, 0.01 * np.sqrt(dt), rtol=1e-9, err_msg="σ_walk √Δt")
