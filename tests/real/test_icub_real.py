@@ -34,12 +34,13 @@ from muse_graph.run.experiment import RunResult, run_experiment
 DATA = Path(__file__).resolve().parents[2] / "data" / "icub_com_sinusoid"
 
 
-def _run(tmp: Path, estimators: list[str]) -> RunResult:
+def _run(tmp: Path, estimators: list[str], backend: dict | None = None) -> RunResult:
     cfg = config_from_dict(
         {
             "dataset": {"path": str(DATA)},
             "estimators": estimators,
             "outputs": {"figures": False},
+            "backend": backend or {},
         }
     )
     return run_experiment(cfg, out=tmp / "run", quiet=True)
@@ -123,6 +124,16 @@ def test_isam2_ate_meets_the_issue_19_target(tmp_path: Path) -> None:
     res = _run(tmp_path, ["isam2"])
     ate = res.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]
     assert ate <= 0.005, f"isam2 ATE {ate:.4f} m > 5 mm"
+
+
+def test_footholds_meet_the_issue_19_target(tmp_path: Path) -> None:
+    # Both feet stand all along: each is one world foothold that pins the base (the GTSAM
+    # peer that holds footholds: 3.6 mm). Measured 2.7 mm (isam2), 2.9 mm (fixed_lag) with
+    # leg.model both; the target is <= 5 mm and not worse than velocity factors alone.
+    res = _run(tmp_path, ["isam2", "fixed_lag"], {"leg": {"model": "both"}})
+    for name in ("isam2", "fixed_lag"):
+        ate = _assert_finite_and_scored(res, name)
+        assert ate <= 0.005, f"{name} with footholds: ATE {ate:.4f} m > 5 mm"
 
 
 def test_batch_completes_and_is_accurate(tmp_path: Path) -> None:
