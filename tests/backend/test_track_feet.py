@@ -37,4 +37,4 @@ def test_stance_feet_stand_still_in_the_world(sim) -> None:
     np.testing.assert_allclose(jjt, np.swapaxes(jjt, -1, -2), atol=1e-12, err_msg="symmetric")
     assert np.linalg.eigvalsh(jjt).min() > -1e-12, "J Jᵀ is positive semi-definite"
     tr = np.trace(jjt, axis1=-2, axis2=-1)
-    assert 0.01 < tr.min() and tr.max() < 1.0, f"trace J Jᵀ in [{tr.min():.3f}, {tr.max():.3f}]"
+    assert tr.min() > 0.01 and tr.max() < 1.0, f"trace J Jᵀ in [{tr.min():.3f}, {tr.max():.3f}]"
