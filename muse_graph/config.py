@@ -713,7 +713,8 @@ class BackendLegConfig(StrictModel):
         "velocity",
         description="leg factors: velocity (one base-velocity factor per keyframe), foothold "
         "(each stance phase a world foothold tied to the pose by the FK foot position at each "
-        "keyframe), or both",
+        "keyframe; velocity factors when the track has no foot positions), or both "
+        "(BENCHMARKS.md, leg model: foothold wins on flat and stairs, both on the real iCub)",
     )
     foothold: BackendFootholdConfig = Field(
         default_factory=BackendFootholdConfig, description="foothold factors"

@@ -362,13 +362,11 @@ def _front_initial(
     return nav, bias
 
 
-def _legs(rec: Recording, inp: _Inputs) -> LegMeasurements | None:
-    """Leg velocity per keyframe (None: legs off or no front end), transported with the IMU
-    when the track has attitudes and ``leg.transport`` is on."""
+def _legs(rec: Recording, inp: _Inputs, velocity: bool) -> LegMeasurements | None:
+    """Leg velocity per keyframe (None: legs off, ``velocity`` False or no front end),
+    transported with the IMU when the track has attitudes and ``leg.transport`` is on."""
     cfg = inp.cfg
-    if not cfg.leg.enabled or cfg.leg.model == "foothold" or inp.at_imu is None:
-        return None
-    if inp.track is None:
+    if not cfg.leg.enabled or not velocity or inp.track is None or inp.at_imu is None:
         return None
     transport = None
     R_wb = inp.at_imu.R_wb
@@ -435,10 +433,14 @@ def build_problem(
     prior = _prior(rec, inp, warnings)
     if cfg.initial_values == "frontend" and (track is None or not track.has_state):
         warnings.append("no front-end result: initial values from pim.predict")
-    legs = _legs(rec, inp)
     feet = foothold_terms(cfg.leg, inp.at_imu, inp.kf, inp.kf_t)
-    if feet is None and cfg.leg.enabled and cfg.leg.model != "velocity" and track is not None:
-        warnings.append("backend.leg.model needs the track's foot positions: no foothold factors")
+    footless = feet is None and cfg.leg.enabled and cfg.leg.model != "velocity"
+    if footless and track is not None:
+        warnings.append(
+            f"backend.leg.model={cfg.leg.model} but the track has no foot positions: "
+            "leg-velocity factors only"
+        )
+    legs = _legs(rec, inp, cfg.leg.model != "foothold" or feet is None)
     cam = _camera(rec, inp)
     steps: list[Step] = []
     nav = prior.nav

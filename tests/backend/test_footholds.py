@@ -122,3 +122,10 @@ def test_a_random_walk_links_the_keyframes_of_one_stance() -> None:
     dt = float(problem.kf_t_ns[1] - problem.kf_t_ns[0]) * 1e-9
     sigma = links[0].noiseModel().sigmas()
     np.testing.assert_allclose(sigma, 0.01 * np.sqrt(dt), rtol=1e-9, err_msg="σ_walk √Δt")
+
+
+def test_a_track_without_feet_falls_back_to_velocity_factors() -> None:
+    rec, track = analytic_recording(duration=1.0, camera_rate=None)
+    problem = build_problem(rec, _cfg("foothold"), track)
+    assert all(s.n_custom == 1 and not s.footholds for s in problem.steps), "velocity only"
+    assert any("no foot positions" in w for w in problem.warnings), problem.warnings
