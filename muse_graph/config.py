@@ -710,11 +710,12 @@ class BackendLegConfig(StrictModel):
         "count, at most all samples worth one); 0: white samples",
     )
     model: Literal["velocity", "foothold", "both"] = Field(
-        "velocity",
+        "foothold",
         description="leg factors: velocity (one base-velocity factor per keyframe), foothold "
         "(each stance phase a world foothold tied to the pose by the FK foot position at each "
-        "keyframe; velocity factors when the track has no foot positions), or both "
-        "(BENCHMARKS.md, leg model: foothold wins on flat and stairs, both on the real iCub)",
+        "keyframe; velocity factors when the track has no foot positions), or both; foothold "
+        "beats velocity on every dev set under nominal realism and on the real iCub "
+        "(BENCHMARKS.md, leg model)",
     )
     foothold: BackendFootholdConfig = Field(
         default_factory=BackendFootholdConfig, description="foothold factors"

@@ -66,6 +66,9 @@ def rocks_no_camera(sim):
     # realism off (issue 16): the accuracy bounds below hold for the estimators' own model
     rec = sim("rocks_slippery_trot", duration=20.0, realism="off").replace(camera=None)
     cfg = Config()
+    # Velocity factors: on the estimators' own model (point feet, exact links) they hold the
+    # slippery sheet better than footholds (isam2 11.3 mm with footholds vs filter 12.5 mm).
+    cfg.backend.leg.model = "velocity"
     cfg.backend.prior.source = "groundtruth"  # same world as the truth, for NEES
     return rec, run_estimators(rec, cfg, ["filter", "isam2", "batch"])
 
@@ -108,6 +111,9 @@ def batch_nees_default(rec, camera: bool) -> float:
         cfg.frontend.camera = False
         cfg.backend.camera.mode = "off"
     S = reference_noise(rec)
+    # Velocity factors: the figures below are theirs; with footholds (whose rolling and floor
+    # sigmas model realism) rocks camera off reads 2.15 on the estimators' own model.
+    cfg.backend.leg.model = "velocity"
     cfg.backend.prior.source = "groundtruth"
     cfg.backend.prior.pos_sigma = float(np.sqrt(S[0, 0]))
     cfg.backend.prior.rot_sigma = float(np.sqrt(S[3, 3]))
@@ -153,6 +159,8 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     fr = FilterPipeline(robot, cfg.frontend).run(rec)
     bc = cfg.backend
     bc.covariances = False
+    bc.leg.model = "velocity"  # the results carry X, V, B only: no foothold values to cost
+
     problem = build_problem(rec, bc, fr.track())
     graph = problem.graph()
     isam, _ = solve_isam2(problem, bc)

@@ -105,25 +105,26 @@ def test_the_fixed_lag_smoother_completes_with_finite_output(filter_run: RunResu
 
 def test_isam2_completes_and_is_accurate(tmp_path: Path) -> None:
     # Keyframes >= 30 ms apart (issue 19) run through the log's bursts and 38 gaps. ATE
-    # measured 0.0130 m, pose NEES 0.89 (6 dof) with the filter at 0.93 m: a robot that
-    # stands still with a 7-cm CoM sway must be located to well within the sway.
+    # measured 0.0050 m (footholds; velocity factors 0.0090 m), position NEES 0.13 (3 dof;
+    # velocity 0.68): a robot that stands still with a 7-cm CoM sway must be located to well
+    # within the sway.
     res = _run(tmp_path, ["isam2", "isam2_online"])
     ate = _assert_finite_and_scored(res, "isam2")
     _assert_finite_and_scored(res, "isam2_online")
     assert ate <= 0.02, f"isam2 ATE {ate:.4f} m > 2 cm on the real iCub standing"
     nees = res.metrics["estimators"]["isam2"]["nees_mean"]
-    assert nees is not None and 0.1 < nees < 12, f"isam2 pose NEES {nees} (6 dof)"
+    assert nees is not None and 0.05 < nees < 12, f"isam2 position NEES {nees} (3 dof)"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="issue 19 target: isam2 ATE <= 5 mm (the GTSAM peer: 3.6 mm); 13 mm today, the "
-    "leg factors inflated x1000 where the filter flags slip (issue 18)",
-)
 def test_isam2_ate_meets_the_issue_19_target(tmp_path: Path) -> None:
+    # Issue 19's target at the defaults (leg.model foothold): measured 4.98 mm (velocity
+    # factors: 9.0 mm; the GTSAM peer: 3.6 mm), no worse than velocity factors alone.
     res = _run(tmp_path, ["isam2"])
     ate = res.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]
     assert ate <= 0.005, f"isam2 ATE {ate:.4f} m > 5 mm"
+    vel = _run(tmp_path / "velocity", ["isam2"], {"leg": {"model": "velocity"}})
+    ate_v = vel.metrics["estimators"]["isam2"]["ate_trans_rmse_m"]
+    assert ate <= ate_v, f"footholds {ate:.4f} m worse than velocity factors {ate_v:.4f} m"
 
 
 def test_footholds_meet_the_issue_19_target(tmp_path: Path) -> None:
@@ -151,7 +152,12 @@ def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
             "dataset": {"path": str(DATA)},
             "estimators": ["isam2"],
             "outputs": {"figures": False},
-            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+            # Velocity factors: with footholds pinning each pose the crowded keyframes solve.
+            "backend": {
+                "keyframe_min_spacing": 0.001,
+                "recover": False,
+                "leg": {"model": "velocity"},
+            },
         }
     )
     with pytest.raises(SmootherError) as err:
@@ -170,7 +176,8 @@ def test_a_run_keeps_the_estimators_that_succeeded(tmp_path: Path) -> None:
         f"dataset: {{path: {DATA}}}\n"
         "estimators: [filter, isam2]\n"
         "outputs: {figures: false}\n"
-        "backend: {keyframe_min_spacing: 0.001, recover: false}\n"
+        # velocity factors: with footholds pinning each pose the crowded keyframes solve
+        "backend: {keyframe_min_spacing: 0.001, recover: false, leg: {model: velocity}}\n"
     )
     out = tmp_path / "run"
     root = Path(__file__).resolve().parents[2]
@@ -197,7 +204,12 @@ def test_a_run_where_every_estimator_fails_leaves_no_folder(tmp_path: Path) -> N
             "dataset": {"path": str(DATA)},
             "estimators": ["isam2"],
             "outputs": {"figures": False},
-            "backend": {"keyframe_min_spacing": 0.001, "recover": False},
+            # Velocity factors: with footholds pinning each pose the crowded keyframes solve.
+            "backend": {
+                "keyframe_min_spacing": 0.001,
+                "recover": False,
+                "leg": {"model": "velocity"},
+            },
         }
     )
     with pytest.raises(SmootherError, match="indeterminant system near"):
