@@ -461,6 +461,11 @@ def build_problem(
         step = Step(k, int(inp.kf_t[k]), g, values, pim, n_custom + len(fk), anchor, fk)
         steps.append(step)
     warnings.extend(_coverage(legs, cam, inp.kf.size))
+    n_footless = sum(not s.footholds for s in steps)
+    if feet is not None and legs is None and n_footless:
+        warnings.append(
+            f"{n_footless} of {inp.kf.size} keyframes have no stance leg (no foothold factor)"
+        )
     r1_factor = None if legs is None else legs.r1_factor
     return Problem(inp.imu, inp.params, inp.kf, inp.kf_t, steps, warnings, inp.noise, r1_factor)
 
