@@ -26,6 +26,7 @@ from muse_graph.frontend.calibration import (
 )
 from muse_graph.frontend.camera import map_camera, no_camera
 from muse_graph.frontend.contact import resolve_mode
+from muse_graph.frontend.feet import foot_jacobian_products
 from muse_graph.frontend.kernel import (
     AID_CONSTANT,
     AID_KF,
@@ -61,6 +62,7 @@ class Prepared:
     t: (N,) step stamps, ns; legs: leg names, the column order of the (N, L) inputs; params,
     sensors, camera: the kernel's named inputs (C-contiguous); warnings: notes so far;
     calibration: the values measured on the log (the gyro bias is removed from ``sensors``).
+    feet_jjt: (N, L, 3, 3) J Jᵀ of the foot positions for the smoother's foothold factors.
     """
 
     t: I64
@@ -70,6 +72,7 @@ class Prepared:
     camera: CameraInputs
     warnings: list[str]
     calibration: Calibration
+    feet_jjt: F64 | None = None
 
 
 _AID_MODES = {"constant": AID_CONSTANT, "leg_observer": AID_LEG_OBSERVER, "kf_acceleration": AID_KF}
@@ -457,4 +460,5 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
         camera=contiguous(camera),
         warnings=warnings,
         calibration=cal,
+        feet_jjt=foot_jacobian_products(robot, jst.q_all),
     )
