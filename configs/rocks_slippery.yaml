@@ -1,5 +1,5 @@
 # Trot over rocks with slippery patches (the paper's Fig. 2, right), camera on, slip
-# detection on (the slip settings written out because this is the ablation's baseline; DESIGN's
+# detection on (the slip settings written out because this is the ablation's baseline; the starting design's
 # reference v_slip is 0.15 m/s, see configs/sweeps/slip_threshold.yaml).
 dataset:
   simulate:

@@ -9,7 +9,7 @@ also keeps the files small):
 - IMU (250 Hz), T_b_imu = 180 deg about y: specific force R_b,imu^T R_wb^T (-g_w), so it reads
   about (0, 0, -9.81) m/s²; white noise at the issue-3 densities, no bias.
 - Joints (250 Hz): hip 0, thigh 0.8, calf -1.5 rad on every leg; dq = 0; torques
-  tau = g(q) - sum_l J_l^T f_l (DESIGN §5.2, f = ground's force on the foot) from the model.
+  tau = g(q) - sum_l J_l^T f_l (f: ground on foot, docs/conventions.md §7) from the model.
 - Feet (250 Hz): vertical forces carrying m g (m the Aliengo's total mass) that also balance
   the moments about the centre of mass: the minimum-norm static split, within 5 % of m g / 4
   (the standing pose puts the feet 1.8 cm behind the hips); contact labels true.

@@ -1,6 +1,6 @@
 """Filter versus smoother: every scenario x {filter, isam2, batch, fixed_lag}.
 
-One run per scenario (camera on, DESIGN defaults). The table holds every metric; the figure
+One run per scenario (camera on, default settings). The table holds every metric; the figure
 shows the ATE of each estimator per scenario as grouped bars.
 """
 

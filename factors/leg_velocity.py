@@ -2,7 +2,7 @@
 
 Error (3,), m/s, base frame:  e = R_wbᵀ v_w − v̄_b
   R_wb: rotation of the pose X (base -> world); v_w: base velocity in the world frame (V);
-  v̄_b: measured base velocity in the base frame (stance-leg average, DESIGN §5.1).
+  v̄_b: measured base velocity in the base frame (stance-leg average, docs/backend.md §6.3).
 
 Jacobians in GTSAM's tangent conventions (Pose3 tangent is [rotation, translation] in the
 body frame, X ⊕ ξ = X·Exp(ξ); a Vector3 retracts additively):

@@ -53,7 +53,7 @@ def leg_velocity_noise(
     """Noise of a leg-velocity factor from the base-frame velocity covariance ``cov_b`` (3, 3),
     (m/s)².
 
-    When ``slipping`` the covariance is multiplied by ``slip_gain`` (DESIGN §5.3; pass 1 when
+    When ``slipping`` the covariance is scaled by ``slip_gain`` (docs/frontend.md §4.4; pass 1 when
     ``cov_b`` already carries the front end's slip inflation). ``min_sigma`` (m/s) is added as
     an isotropic floor, min_sigma² I, for model errors the encoder noise does not cover.
     """

@@ -266,7 +266,7 @@ def _known_estimators(names: list[str], what: str) -> list[str]:
 
 
 class EvaluationConfig(StrictModel):
-    """How estimates are scored against the ground truth (DESIGN §5.7, metrics.json)."""
+    """How estimates are scored against the ground truth (docs/metrics.md §9, metrics.json)."""
 
     alignment: Literal["se3", "sim3", "posyaw", "origin", "none"] = Field(
         "se3", description="alignment of ate_trans_rmse_m / ate_rot_rmse_deg (se3 = evo_ape -a)"
@@ -421,7 +421,7 @@ class _SensorsHolder(StrictModel):
 
 
 class ContactConfig(StrictModel):
-    """Stance detection per leg (DESIGN §5.2)."""
+    """Stance detection per leg (docs/frontend.md §2)."""
 
     mode: Literal["auto", "force_norm", "normal_force", "torque", "recorded"] = Field(
         "auto",
@@ -445,7 +445,7 @@ class ContactConfig(StrictModel):
 
 
 class LegOdometryConfig(StrictModel):
-    """Base velocity from the stance legs' kinematics (DESIGN §5.1)."""
+    """Base velocity from the stance legs' kinematics (docs/frontend.md §3)."""
 
     dq_source: Literal["auto", "recording", "finite_difference"] = Field(
         "auto",
@@ -468,7 +468,7 @@ class LegOdometryConfig(StrictModel):
 
 
 class SlipConfig(StrictModel):
-    """Slip detection on stance feet (DESIGN §5.3)."""
+    """Slip detection on stance feet (docs/frontend.md §4)."""
 
     enabled: bool = Field(True, description="run slip detection (false: every stance leg is good)")
     v_slip: float = Field(
@@ -571,7 +571,7 @@ class CalibrationConfig(StrictModel):
 
 
 class AttitudeConfig(StrictModel):
-    """Nonlinear observer (Grip et al.) cascaded with an XKF (DESIGN §5.4)."""
+    """Nonlinear observer (Grip et al.) cascaded with an XKF (docs/frontend.md §5–6)."""
 
     k_p: float = Field(10.0, gt=0, description="NLO proportional gain k_P, 1/s")
     k_i: float = Field(0.02, gt=0, description="NLO integral gain k_I (bias pole near -k_I), 1/s")
@@ -660,7 +660,7 @@ class AttitudeConfig(StrictModel):
 
 
 class FusionConfig(StrictModel):
-    """Kalman filter on world position and velocity (DESIGN §5.5)."""
+    """Kalman filter on world position and velocity (docs/frontend.md §7)."""
 
     acc_noise_density: float = Field(
         0.03,
@@ -702,7 +702,7 @@ class FusionConfig(StrictModel):
 
 
 class FrontendConfig(_SensorsHolder):
-    """The MUSE filter front end (DESIGN §5.1–5.5)."""
+    """The MUSE filter front end (docs/frontend.md)."""
 
     camera: bool = Field(
         True,
@@ -962,7 +962,7 @@ class BackendIsam2Config(StrictModel):
 
 
 class BackendConfig(_SensorsHolder):
-    """GTSAM back end (DESIGN §5.6): keyframes, factors and smoothers."""
+    """GTSAM back end (docs/backend.md): keyframes, factors and smoothers."""
 
     keyframe_period: float = Field(0.1, gt=0, description="keyframe spacing on IMU samples, s")
     keyframe_min_spacing: float = Field(

@@ -1,6 +1,6 @@
 """The in-memory contract between I/O and estimators: a Recording of typed sensor streams.
 
-Conventions (DESIGN §3): timestamps are int64 nanoseconds, strictly increasing within a stream;
+As in docs/conventions.md: timestamps are int64 nanoseconds, strictly increasing within a stream;
 arrays are float64 with the sample index first; quaternions are Hamilton (w, x, y, z); SI units.
 Every stream validates itself when built and raises :class:`RecordingError` naming the stream,
 the field and the first bad index.
@@ -449,7 +449,7 @@ class Recording:
             )
 
     def streams(self) -> dict[str, Stream]:
-        """The streams that are present, by name, in DESIGN order."""
+        """The streams that are present, by name, in docs/interfaces.md §1 order."""
         out: dict[str, Stream] = {}
         for n in STREAM_NAMES:
             s = getattr(self, n)

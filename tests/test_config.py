@@ -31,7 +31,7 @@ def test_topic_map_records_explicit_topics() -> None:
     cfg = config_from_dict({"dataset": {"topics": {"camera": "/t265/odom"}}})
     assert cfg.dataset.topics.camera == "/t265/odom", "explicit topic is kept"
     assert cfg.dataset.topics.explicit() == {"camera"}, "only the set topic counts as explicit"
-    assert cfg.dataset.topics.imu == "/imu", "defaults stay DESIGN's topics"
+    assert cfg.dataset.topics.imu == "/imu", "defaults stay the documented topics (data/README.md)"
 
 
 def test_load_config_file_and_override(tmp_path: Path) -> None:

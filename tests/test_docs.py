@@ -29,7 +29,7 @@ BENCH_HEADING = re.compile(r"^#{1,6}\s+(D\.\d+)\s", re.M)
 BENCH_REF = re.compile(r"BENCHMARKS\.md ((?:§D\.\d+(?:, )?)+)")  # one or a list: §D.4, §D.5
 OLD_NAME = "DE" + "SIGN"  # spelled apart so that this file does not match itself
 # The lead sets this to True once apply-design-refs.py has replaced the old references (issue 14).
-OLD_REFS_REPLACED = False
+OLD_REFS_REPLACED = True
 
 
 def _text_files() -> Iterator[Path]:

@@ -1,4 +1,4 @@
-# Smoother keyframe spacing (DESIGN §5.6, default 0.1 s): accuracy against runtime. The
+# Smoother keyframe spacing (docs/backend.md §3, default 0.1 s): accuracy against runtime. The
 # filter does not depend on it and is the reference line.
 # Run: muse-graph sweep configs/sweeps/keyframe_period.yaml [--workers 2]
 base: ../default.yaml

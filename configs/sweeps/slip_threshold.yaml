@@ -1,4 +1,4 @@
-# Slip threshold v_slip (default 0.07 m/s; DESIGN §5.3's reference 0.15 m/s) on the slippery sheet, with and
+# Slip threshold v_slip (default 0.07 m/s; the starting design's reference 0.15 m/s, docs/frontend.md §4.2) on the slippery sheet, with and
 # without the camera: how much the slip test matters, and where false alarms start.
 # Run: muse-graph sweep configs/sweeps/slip_threshold.yaml [--workers 2]
 base: ../rocks_slippery.yaml

@@ -1,4 +1,4 @@
-"""GTSAM back end (DESIGN §5.6): keyframes, IMU/leg/camera factors, iSAM2, batch and fixed lag.
+"""GTSAM back end (docs/backend.md): keyframes, IMU/leg/camera factors, iSAM2, batch and fixed lag.
 
 ``run_smoother(rec, track, cfg, outputs=("isam2", "batch"))`` returns one
 :class:`SmootherResult` per output name (isam2, isam2_online, batch, fixed_lag).

@@ -1,6 +1,6 @@
 """IMU samples in the base frame and GTSAM preintegration parameters.
 
-The samples are rotated into the base with ``T_b_imu`` before preintegration (DESIGN §3), so
+The samples are rotated into the base with ``T_b_imu`` first (docs/conventions.md §5), so
 every factor and every predicted state refers to the base origin directly.
 """
 
@@ -39,7 +39,7 @@ class BaseImu:
 
 def imu_to_base(imu: ImuStream, T_b_imu: F64) -> BaseImu:
     """Rotate IMU samples into the base: ω_b = R ω_imu and, with lever arm r,
-    f_b = R f_imu − ω̇ × r − ω × (ω × r) (ω̇ by central differences), DESIGN §3."""
+    f_b = R f_imu − ω̇ × r − ω × (ω × r) (ω̇ by central differences), docs/conventions.md §5."""
     R = np.asarray(T_b_imu, dtype=float)[:3, :3]
     r = np.asarray(T_b_imu, dtype=float)[:3, 3]
     gyro = imu.gyro @ R.T

@@ -1,6 +1,6 @@
 """MUSE front end: contact, leg odometry, slip detection, NLO + XKF attitude and the [p, v] KF.
 
-``FilterPipeline(robot, config).run(recording) -> FilterResult`` (DESIGN §5.1–5.5).
+``FilterPipeline(robot, config).run(recording) -> FilterResult`` (docs/frontend.md).
 """
 
 from muse_graph.frontend._jitcache import invalidate_stale_caches

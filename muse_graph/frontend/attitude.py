@@ -1,6 +1,6 @@
 """Attitude: Grip et al. (2015) nonlinear observer cascaded with an XKF (Johansen & Fossen 2017).
 
-DESIGN §5.4. State: R_wb (base to world) and gyro bias b (base frame, rad/s). Measurements are
+docs/frontend.md §5–6. State: R_wb (base to world), gyro bias b (in base, rad/s). Measurements are
 normalized direction pairs: the accelerometer direction f_b/|f_b| against its world reference
 f_n (quasi-static (0, 0, 1): a level IMU at rest reads +g on z; with acceleration aiding the
 world specific force a_w − g_w of the fusion KF, Grip et al. 2015), and a pseudo-magnetometer
@@ -117,7 +117,7 @@ def _unit(v):
 
 @njit(cache=True)
 def nlo_innovation(R, f_b, m_b, m_n, use_m=True, f_n=None):
-    """J (3, 3) = Σ_i (v_i^n − R v_i^b)(v_i^b)^T over the pairs {v1, v3, v4} (DESIGN §5.4).
+    """J (3, 3) = Σ_i (v_i^n − R v_i^b)(v_i^b)^T over pairs {v1, v3, v4} (docs/frontend.md §5.3).
 
     f_b, m_b: (3,) measured in the base (any length); m_n: (3,) world reference of m.
     v1 = unit(f), v3 = unit(v1 × v2), v4 = unit(v1 × (v1 × v2)) in each frame; when f and m are
@@ -153,7 +153,7 @@ def nlo_step(R, b, omega, f_b, m_b, m_n, dt, k_p, k_i, b_max, use_m=True, f_n=No
     heading information, and its v3, v4 pairs built with the measured f would turn gait
     accelerations into heading and yaw-bias errors, so only the gravity pair is used then.
     R̂⁻ = R̂ Exp((ω − b̂) dt); R̂ ← proj_SO3(R̂⁻ + dt k_P J), b̂ ← sat(b̂ − dt k_P k_I σ), with J and
-    σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (the DESIGN's Euler step, measurement-synchronous);
+    σ = vex(P_a(R̂⁻^T J)) evaluated at R̂⁻ (docs/frontend.md §5.4, measurement-synchronous);
     dt k_P is capped at 1 so that a long step (an IMU gap) cannot overshoot.
     s_max: the bias is only updated while |σ| ≤ s_max (σ ≈ sin of the attitude error for the
     gravity pair), so a large transient does not wind the bias up (2: always updated).

@@ -1,4 +1,4 @@
-"""Contact (stance) detection per leg (DESIGN §5.2).
+"""Contact (stance) detection per leg (docs/frontend.md §2).
 
 Modes: ``force_norm`` (hysteresis on |f|), ``normal_force`` (the same on f_z, for robots that log
 only the normal force), ``torque`` (the foot force estimated from joint torques by

@@ -1,4 +1,4 @@
-"""Sensor-fusion Kalman filter on x = [p_w; v_w] (DESIGN §5.5), compiled with numba.
+"""Sensor-fusion Kalman filter on x = [p_w; v_w] (docs/frontend.md §7), compiled with numba.
 
 Input u = R_wb f_b + g_w (world acceleration, m/s²) with the current orientation at every step.
 Prediction over dt with u varying linearly between the two IMU samples (exact for a linear u):

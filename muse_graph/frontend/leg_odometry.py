@@ -1,4 +1,4 @@
-"""Leg odometry: base velocity from stance legs (DESIGN §5.1).
+"""Leg odometry: base velocity from stance legs (docs/frontend.md §3).
 
 Per leg ℓ: v_b,ℓ = −(J_ℓ(q) q̇ + ω_b × p_ℓ), with p_ℓ, J_ℓ the foot position and its Jacobian in
 the base frame (fixed-base model, LOCAL_WORLD_ALIGNED). The fused velocity is the mean over the

@@ -1,7 +1,7 @@
 """FilterResult: the MUSE front end's output at the IMU rate.
 
 Shapes use N = number of IMU samples and L = number of legs (in ``legs`` order). Frames follow
-DESIGN §3: world ``w`` (z up, gravity (0, 0, -9.81)) is the filter's own world, fixed by its
+docs/conventions.md §2: world ``w`` (z up, g_w = (0, 0, -g)) is the filter's world, fixed by its
 initial pose (position 0, yaw 0, roll and pitch from gravity); ``b`` is the base.
 """
 

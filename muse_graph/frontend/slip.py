@@ -1,4 +1,4 @@
-"""Slip detection on stance feet (DESIGN §5.3, after Nisticò et al., Sensors 2022).
+"""Slip detection on stance feet (docs/frontend.md §4, after Nisticò et al., Sensors 2022).
 
 Kinematic test: a stance foot's world velocity is v_foot = v̂_w⁻ − R_wb v_b,ℓ, with v̂_w⁻ the
 filter's predicted base velocity before this step's update and v_b,ℓ the leg's base-velocity

@@ -1,4 +1,4 @@
-"""The CSV folder format (DESIGN §6; ``data/README.md`` documents every column).
+"""The CSV folder format (docs/interfaces.md §2; ``data/README.md`` documents every column).
 
 A folder holds ``imu.csv`` and ``joints.csv`` (required), optional ``feet.csv``, ``camera.csv``,
 ``groundtruth.csv`` and ``meta.yaml``. Every CSV has a header row and ``t_ns`` (int64 ns) first;

@@ -67,7 +67,7 @@ def _fields(s: Stream) -> str:
 
 
 def summarize(loaded: LoadedRecording) -> list[StreamSummary]:
-    """One summary per stream name in DESIGN order, absent streams included."""
+    """One summary per stream name in docs/interfaces.md §1 order, absent streams included."""
     out = []
     for name in STREAM_NAMES:
         s = getattr(loaded.recording, name)

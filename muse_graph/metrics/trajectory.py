@@ -1,6 +1,6 @@
 """Trajectory: timed poses of the base in the world, the one input type of every metric.
 
-Conventions (DESIGN §3): ``t_ns`` int64 ns; positions (N, 3) m in the world frame; quaternions
+As in docs/conventions.md: ``t_ns`` int64 ns; positions (N, 3) m in the world frame; quaternions
 (N, 4) wxyz Hamilton giving R_wb (base -> world); velocities (N, 3) m/s in the world frame.
 
 Covariance convention of this type (not GTSAM's): a (N, 6, 6) pose covariance is over the

@@ -2,7 +2,7 @@
 
 The peers must see the same stance decisions as our filter, so the benchmark passes the
 filter's (N, L) contact flags. When none are given, :func:`muse_graph.peers.inputs.default_contact`
-applies the DESIGN §5.2 default (force threshold with hysteresis, the filter's
+applies the docs/frontend.md §2 default (force threshold with hysteresis, the filter's
 :func:`muse_graph.frontend.contact.hysteresis` starting in swing) to the recording's forces.
 """
 

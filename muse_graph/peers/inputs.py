@@ -60,7 +60,7 @@ def default_contact(rec: Recording, legs: Sequence[str], f_enter: float, f_leave
     """Stance flags (N_imu, L) by force hysteresis, legs in the order of ``legs``.
 
     Uses the force norm when the full foot force is logged and the normal force otherwise
-    (DESIGN §5.2, the filter's default). Raises when the recording has no foot forces.
+    (docs/frontend.md §2.2, the filter's default). Raises when the recording has no foot forces.
     """
     if rec.feet is None:
         raise RecordingError(

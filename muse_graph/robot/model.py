@@ -1,7 +1,7 @@
 """RobotModel: leg kinematics and joint-torque foot forces of a fixed-base pinocchio model.
 
 The model is the URDF with its root link as the base frame ``b`` and no floating joint, so
-every foot quantity is expressed in the base (DESIGN §5.1). Legs are named (``FL`` ...) and map
+every foot quantity is in the base (docs/conventions.md §7). Legs are named (``FL`` ...) and map
 to a foot frame; joints are matched to logs by name (:meth:`RobotModel.joint_map`).
 
 One pinocchio ``Data`` is reused by all calls, so a RobotModel is not thread-safe.
@@ -360,7 +360,8 @@ class RobotModel:
     ) -> F64:
         """Ground's force on each foot (L, 3), N, in the base frame, from measured torques (nv,).
 
-        DESIGN §5.2: tau_l = tau_dyn,l - J_l^T f_l, so f_l = -(J_l^T)^+ (tau_l - tau_dyn,l), using
+        docs/frontend.md §2.3: tau_l = tau_dyn,l - J_l^T f_l, so
+        f_l = -(J_l^T)^+ (tau_l - tau_dyn,l), using
         the rows of leg l's joints. tau_dyn comes from :meth:`rnea` (v, a None -> quasi-static).
         Batched: q (N, nq), v, a, tau (N, nv) give (N, L, 3).
         """

@@ -1,7 +1,7 @@
 """Score one estimate against the ground truth: the per-estimator numbers of ``metrics.json``.
 
 Every number comes from :mod:`muse_graph.metrics` (the same values as evo). The choices that
-DESIGN §6 leaves open are recorded in :func:`settings` so that metrics.json says what was used.
+docs/metrics.md §9 names are kept in :func:`settings` so that metrics.json says what was used.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """One experiment run: config -> Recording -> estimators -> metrics -> results folder.
 
-The run folder (DESIGN §6) holds ``config.yaml`` (fully resolved), ``trajectories/<name>.tum``,
+A run folder (docs/interfaces.md §4) has ``config.yaml`` (resolved), ``trajectories/<name>.tum``,
 ``metrics.json``, ``metrics.csv`` and ``figures/``. It is written atomically at the end, so an
 error or Ctrl-C at any point leaves no folder behind. Estimators never touch files; this module
 owns the loop, the timing, the evaluation and the output (as KISS-ICP's pipeline does).

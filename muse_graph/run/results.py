@@ -1,4 +1,4 @@
-"""A run's results folder (DESIGN §6): atomic creation, ``metrics.json``, ``metrics.csv``, config.
+"""A run folder (docs/interfaces.md §4): atomic creation, ``metrics.json``, ``metrics.csv``, config.
 
 The folder is built in a temporary sibling and renamed into place only when everything is
 written, so a failed or interrupted run (Ctrl-C included) leaves no half-written folder.
@@ -22,7 +22,7 @@ import yaml
 
 from muse_graph.errors import ConfigError
 
-# Per-estimator keys of metrics.json, in DESIGN §6 order. Documented names never change meaning.
+# Per-estimator keys of metrics.json, in docs/interfaces.md §5 order (names never change meaning).
 ESTIMATOR_METRIC_KEYS: tuple[str, ...] = (
     "ate_trans_rmse_m",
     "ate_rot_rmse_deg",

@@ -5,7 +5,7 @@ total, shared across the stance feet by their load weights (each ramps in after 
 out before lift-off). Every foot carries the same ratio of tangential to vertical force, so the
 cone holds wherever the base's horizontal acceleration is inside it (checked in the tests); a
 slipping foot carries its share too (its cone is not enforced: it slides).
-Joint torques: tau = tau_dyn(q, q̇, q̈) − Σ_l J_l^T f_l (DESIGN §5.2), with tau_dyn the
+Joint torques: tau = tau_dyn(q, q̇, q̈) − Σ_l J_l^T f_l (docs/simulator.md §6), with tau_dyn the
 fixed-base RNEA of the legs under the apparent gravity R_wb^T (g_w − a) of the moving base.
 """
 

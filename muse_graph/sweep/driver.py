@@ -1,4 +1,4 @@
-"""Run a sweep: plan, skip finished runs, execute the rest, aggregate (DESIGN §6 run folders).
+"""Run a sweep: plan, skip finished runs, execute the rest, aggregate (docs/interfaces.md §4).
 
 The sweep folder (default ``results/sweeps/<name>``, not time-stamped so that a rerun finds its
 runs) holds:

@@ -97,5 +97,5 @@ def test_no_overlap_gives_reason_and_settings_record_choices() -> None:
     s = score(gt, far, EvaluationConfig())
     assert s.values == {} and s.ate is None and s.reason, "no common stamps: nothing scored"
     st = settings(EvaluationConfig())
-    assert st["alignment"] == "se3" and st["max_diff_s"] == 0.01, "DESIGN defaults recorded"
+    assert st["alignment"] == "se3" and st["max_diff_s"] == 0.01, "documented defaults recorded"
     assert st["rpe_delta_m"] == 1.0 and st["rpe_delta_s"] == 1.0, "RPE deltas recorded"

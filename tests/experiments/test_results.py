@@ -20,8 +20,8 @@ from muse_graph.run.results import (
     write_metrics,
 )
 
-# DESIGN §6 lists these names; they are typed here independently of the code's constant.
-DESIGN_KEYS = {
+# docs/interfaces.md §5 lists these names; they are typed here independently of the code's constant.
+DOCUMENTED_KEYS = {
     "ate_trans_rmse_m", "ate_rot_rmse_deg", "ate_posyaw_trans_rmse_m", "ate_z_rmse_m",
     "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "rpe1s_trans_rmse_m", "drift_pct", "vel_rmse_mps",
     "nees_mean", "runtime_s", "realtime_factor", "compile_s",
@@ -29,7 +29,7 @@ DESIGN_KEYS = {
 
 
 def test_metric_keys_are_design_keys() -> None:
-    assert set(ESTIMATOR_METRIC_KEYS) == DESIGN_KEYS, "per-estimator keys must be DESIGN §6's"
+    assert set(ESTIMATOR_METRIC_KEYS) == DOCUMENTED_KEYS, "keys as in docs/interfaces.md §5"
     assert set(TOP_LEVEL_KEYS) == {
         "sequence",
         "duration_s",
@@ -37,12 +37,12 @@ def test_metric_keys_are_design_keys() -> None:
         "warnings",
         "estimators",
         "failures",
-    }, "DESIGN §6 keys plus failures (issue 19: partial runs)"
+    }, "docs/interfaces.md keys plus failures (issue 19: partial runs)"
 
 
 def test_default_out_dir_names_config_and_time() -> None:
     p = default_out_dir(Path("configs/stairs.yaml"), dt.datetime(2026, 3, 4, 5, 6, 7))
-    assert p == Path("results/stairs_20260304-050607"), f"DESIGN default layout, got {p}"
+    assert p == Path("results/stairs_20260304-050607"), f"docs/interfaces.md §4 layout, got {p}"
 
 
 def test_success_renames_the_temporary_folder(tmp_path: Path) -> None:
@@ -91,7 +91,7 @@ def test_metrics_document_fills_every_key_and_nulls_non_finite(tmp_path: Path) -
     )
     assert list(doc) == ["sequence", "duration_s", "settings", "warnings", "estimators", "failures"]
     f = doc["estimators"]["filter"]
-    assert set(f) == DESIGN_KEYS, "every documented key, no other"
+    assert set(f) == DOCUMENTED_KEYS, "every documented key, no other"
     assert f["ate_trans_rmse_m"] == 0.25 and f["nees_mean"] is None and f["drift_pct"] is None
     with pytest.raises(ValueError, match="undocumented"):
         metrics_document("s", 1.0, {}, [], {"filter": {"ate_rmse": 1.0}})

@@ -23,7 +23,7 @@ from muse_graph.run.figures import build_run_figures
 ROOT = Path(__file__).resolve().parents[2]
 BIN = ROOT / ".venv" / "bin"
 ALL = ["camera", "filter", "isam2", "isam2_online", "batch", "fixed_lag"]
-DESIGN_KEYS = {
+DOCUMENTED_KEYS = {
     "ate_trans_rmse_m", "ate_rot_rmse_deg", "ate_posyaw_trans_rmse_m", "ate_z_rmse_m",
     "rpe_trans_rmse_m", "rpe_rot_rmse_deg", "rpe1s_trans_rmse_m", "drift_pct", "vel_rmse_mps",
     "nees_mean", "runtime_s", "realtime_factor", "compile_s",
@@ -66,9 +66,9 @@ def test_metrics_json_has_exactly_the_documented_keys(run: RunResult) -> None:
     assert set(doc) == {"sequence", "duration_s", "settings", "warnings", "estimators", "failures"}
     assert doc["failures"] == {}, "a complete run records no failed estimator"
     assert doc["duration_s"] == pytest.approx(10.0, abs=0.01), "IMU span of the 10 s recording"
-    assert list(doc["estimators"]) == ALL, "every configured estimator, in DESIGN order"
+    assert list(doc["estimators"]) == ALL, "configured estimators in docs/interfaces.md §4.1 order"
     for name, m in doc["estimators"].items():
-        assert set(m) == DESIGN_KEYS, f"{name}: keys {sorted(set(m) ^ DESIGN_KEYS)} differ"
+        assert set(m) == DOCUMENTED_KEYS, f"{name}: keys {sorted(set(m) ^ DOCUMENTED_KEYS)} differ"
         assert m["realtime_factor"] == pytest.approx(doc["duration_s"] / m["runtime_s"])
     st = doc["settings"]
     assert (st["alignment"], st["max_diff_s"], st["rpe_delta_m"], st["rpe_delta_s"]) == (
@@ -76,7 +76,7 @@ def test_metrics_json_has_exactly_the_documented_keys(run: RunResult) -> None:
         0.01,
         1.0,
         1.0,
-    ), "DESIGN §6 settings"
+    ), "docs/interfaces.md §5 settings"
     assert isinstance(doc["warnings"], list)
 
 

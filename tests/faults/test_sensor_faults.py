@@ -255,7 +255,7 @@ def test_every_leg_slipping_is_down_weighted(
     only_slip = a.contact.any(axis=1) & ~(a.contact & ~a.slip).any(axis=1) & same
     mixed = (a.contact & a.slip).any(axis=1) & (a.contact & ~a.slip).any(axis=1) & same
     assert only_slip.sum() > 100 and mixed.sum() > 100, "too few slip samples to judge"
-    # DESIGN §5.3: with only slipping stance legs left, R1 is multiplied by the gain ...
+    # docs/frontend.md §4.4: with only slipping stance legs left, R1 is multiplied by the gain ...
     ratio = a.leg_velocity_cov_b[only_slip] / b.leg_velocity_cov_b[only_slip]
     assert np.allclose(ratio, gain, rtol=1e-9), f"R1 ratio {ratio.min()}..{ratio.max()}, not {gain}"
     # ... and while a good stance leg remains the slipping ones leave the average and R1 is not

@@ -71,7 +71,7 @@ def test_slip_detection_precision_recall(sim, robot) -> None:
     assert rec.feet is not None and rec.feet.gt_slip is not None
     assert rec.feet.gt_slip.any(), "scenario has no labelled slips"
     # Default slip settings. The simulator draws peak slip speeds in 0.1-0.5 m/s with 0.04 s
-    # ramps, so DESIGN's 0.15 m/s reference threshold could not see a quarter of the labels.
+    # ramps, so the original 0.15 m/s threshold could not see a quarter of the labels.
     res = run(robot, rec, ("rocks", 30.0, True), camera=False)
     p, r = precision_recall(res.slip, rec.feet.gt_slip)
     assert p >= 0.9, f"slip precision {p:.3f} < 0.9"

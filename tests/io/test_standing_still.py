@@ -85,7 +85,7 @@ def test_feet_hold_the_robot_still(rec: Recording) -> None:
 
 
 def test_joint_torques_balance_the_foot_forces(rec: Recording) -> None:
-    # tau = g(q) - J^T f (DESIGN 5.2): the torque-based estimate must give back the mean f.
+    # tau = g(q) - J^T f (docs/frontend.md §2.3): the torque-based estimate gives back the mean f.
     robot = load_robot("aliengo")
     assert rec.feet is not None and rec.feet.force is not None and rec.joints.tau is not None
     jm = robot.joint_map(rec.joints.names)

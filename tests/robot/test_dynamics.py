@@ -1,4 +1,4 @@
-"""RNEA on the fixed-base model and the torque-based foot-force estimate (DESIGN §5.2)."""
+"""RNEA on the fixed-base model and the torque-based foot-force estimate (docs/frontend.md §2.3)."""
 
 from __future__ import annotations
 

@@ -165,7 +165,7 @@ def test_friction_cone_holds_on_rocks_and_on_the_sheet(sim):
 
 
 def test_torques_are_rnea_minus_jacobian_transpose_force(sim):
-    # pinocchio's torque-based foot forces (DESIGN 5.2) recover the force stream
+    # pinocchio's torque-based foot forces (docs/frontend.md §2.3) recover the force stream
     rec = sim("flat_trot", duration=DUR, noise=False)
     k = kinematics(rec)
     rob = robot()
