@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from muse_graph.errors import RecordingError
 from muse_graph.recording import ImuStream, Recording, Stream
-from muse_graph.rest import find_rest
+from muse_graph.rest import Rest, find_rest
 
 if TYPE_CHECKING:
     from muse_graph.config import DatasetConfig
@@ -244,6 +244,15 @@ def _gap_warnings(s: Stream, lo: int, hi: int, at: Callable[[Stamp], float]) -> 
     if early > GAP_PERIODS * period:
         out.append(f"{s.name}: ends {early * 1e-9:.3f} s early, at t={at(s.t_ns[-1]):.3f} s")
     return out
+
+
+def first_rest(imu: ImuStream) -> Rest | None:
+    """The first rest anywhere in ``imu`` (at least REST_WINDOW_S, gyro under REST_GYRO_MAX, no
+    gravity gate: the units are not known yet), by the one detector; what ``inspect`` and the
+    doctor report on."""
+    return find_rest(
+        imu.t_ns, imu.acc, imu.gyro, min_s=REST_WINDOW_S, search_s=None, gyro_max=REST_GYRO_MAX
+    )
 
 
 def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[str]:

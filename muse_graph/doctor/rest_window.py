@@ -8,8 +8,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from muse_graph.recording import Recording
-from muse_graph.rest import find_rest
-from muse_graph.sanitize import REST_GYRO_MAX, REST_WINDOW_S
+from muse_graph.sanitize import first_rest
 
 F64 = NDArray[np.float64]
 EDGE_S = 0.1  # s left out at both ends of a detected rest (the detector's window)
@@ -43,14 +42,7 @@ def find_rest_window(rec: Recording) -> RestWindow | None:
     detector's 0.1-s windows may still hold the start or end of a motion.
     """
     imu = rec.imu
-    r = find_rest(
-        imu.t_ns,
-        imu.acc,
-        imu.gyro,
-        min_s=REST_WINDOW_S,
-        search_s=None,
-        gyro_max=REST_GYRO_MAX,
-    )
+    r = first_rest(imu)
     if r is None:
         return None
     origin = int(imu.t_ns[0])

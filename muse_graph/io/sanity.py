@@ -10,8 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from muse_graph.recording import ImuStream, Recording
-from muse_graph.rest import find_rest
-from muse_graph.sanitize import REST_GYRO_MAX, REST_WINDOW_S
+from muse_graph.sanitize import REST_WINDOW_S, first_rest
 
 _NS = 1e-9
 
@@ -19,9 +18,7 @@ _NS = 1e-9
 def rest_span(imu: ImuStream) -> tuple[int, int] | None:
     """Sample indices [i0, i1) of the first rest anywhere in the log (muse_graph.rest, with the
     sanitiser's gyro bound and no gravity gate: units are not known yet); None if none."""
-    rest = find_rest(
-        imu.t_ns, imu.acc, imu.gyro, min_s=REST_WINDOW_S, search_s=None, gyro_max=REST_GYRO_MAX
-    )
+    rest = first_rest(imu)
     return None if rest is None else (rest.start, rest.stop)
 
 
