@@ -7,7 +7,6 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,7 @@ from muse_graph.doctor import Report, examine, with_robot
 from muse_graph.geometry import matrix_to_pose7
 from muse_graph.io import load_recording, save_recording
 from muse_graph.recording import Recording
+from tests.faults.helpers import run_cli
 
 SCENARIOS = ["static", "flat_trot", "stairs_crawl", "rocks_slippery_trot", "long_trot"]
 MOVING = SCENARIOS[1:]
@@ -152,19 +152,8 @@ def test_a_gap_and_near_duplicate_stamps_are_warned(trot: Recording) -> None:
 
 
 def _cli(args: list[str], capsys: Any) -> tuple[int, str, str]:
-    from muse_graph.cli import main
-
-    capsys.readouterr()
-    old, sys.argv = sys.argv, ["muse-graph", *args]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    finally:
-        sys.argv = old
-    got = capsys.readouterr()
-    return code, got.out, got.err
+    r = run_cli(args, capsys)
+    return r.code, r.out, r.err
 
 
 def test_cli_exit_codes_table_and_figures(trot: Recording, tmp_path: Path, capsys: Any) -> None:

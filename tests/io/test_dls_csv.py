@@ -5,7 +5,6 @@ came from, run through ``muse-graph run`` with recorded contacts, and convert to
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -19,6 +18,7 @@ from muse_graph.geometry import matrix_to_pose7, quat_to_rot
 from muse_graph.io import read_recording
 from muse_graph.io.dls_csv import DlsLayout
 from muse_graph.recording import Recording
+from tests.faults.helpers import run_cli
 
 T0_S = 1_700_000_000.0  # an epoch start, as the benchmark's files use
 LEG_ORDER = ("RR", "FL", "RL", "FR")  # deliberately not the robot's order
@@ -178,19 +178,8 @@ def _config(rec: Recording, folder: Path) -> Path:
 
 
 def _cli(args: list[str], capsys: Any) -> tuple[int, str, str]:
-    from muse_graph.cli import main
-
-    capsys.readouterr()
-    old, sys.argv = sys.argv, ["muse-graph", *args]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    finally:
-        sys.argv = old
-    got = capsys.readouterr()
-    return code, got.out, got.err
+    r = run_cli(args, capsys)
+    return r.code, r.out, r.err
 
 
 def test_run_on_the_layout_with_recorded_contacts(

@@ -4,7 +4,6 @@ frame (30° yaw, shifted) with a known 5-cm sinusoidal error on one axis."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -14,6 +13,7 @@ import pytest
 from muse_graph.metrics.trajectory import Trajectory
 from muse_graph.plots import paper_style
 from muse_graph.tum_figures import align_all, build_tum_figures
+from tests.faults.helpers import run_cli
 
 T0 = 1_700_000_000.0  # absolute TUM stamps
 AMP = 0.05  # m, the injected error along world x
@@ -46,19 +46,8 @@ def _files(tmp: Path) -> tuple[Path, Path]:
 
 
 def _cli(args: list[str], capsys: Any) -> tuple[int, str, str]:
-    from muse_graph.cli import main
-
-    capsys.readouterr()
-    old, sys.argv = sys.argv, ["muse-graph", *args]
-    try:
-        main()
-        code = 0
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    finally:
-        sys.argv = old
-    got = capsys.readouterr()
-    return code, got.out, got.err
+    r = run_cli(args, capsys)
+    return r.code, r.out, r.err
 
 
 def test_plot_with_a_reference_writes_three_figures(tmp_path: Path, capsys: Any) -> None:
