@@ -163,6 +163,11 @@ def test_batch_completes_and_is_accurate(tmp_path: Path) -> None:
     assert ate <= 0.02, f"batch ATE {ate:.4f} m > 2 cm on the real iCub standing"
 
 
+# Keyframes 1.2 ms apart after the log's gaps and no recovery: iSAM2 fails there. Velocity
+# factors, since footholds pinning each pose make the crowded keyframes solvable.
+CROWDED = {"keyframe_min_spacing": 0.001, "recover": False, "leg": {"model": "velocity"}}
+
+
 def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
     # With the old spacing (keyframes 1.2 ms apart after a gap) and no recovery, iSAM2 stops;
     # the message names the keyframe's factors and spacing, never "not constrained" when an
@@ -172,12 +177,7 @@ def test_crowded_keyframes_name_the_real_cause(tmp_path: Path) -> None:
             "dataset": {"path": str(DATA)},
             "estimators": ["isam2"],
             "outputs": {"figures": False},
-            # Velocity factors: with footholds pinning each pose the crowded keyframes solve.
-            "backend": {
-                "keyframe_min_spacing": 0.001,
-                "recover": False,
-                "leg": {"model": "velocity"},
-            },
+            "backend": CROWDED,
         }
     )
     with pytest.raises(SmootherError) as err:
@@ -196,8 +196,7 @@ def test_a_run_keeps_the_estimators_that_succeeded(tmp_path: Path) -> None:
         f"dataset: {{path: {DATA}}}\n"
         "estimators: [filter, isam2]\n"
         "outputs: {figures: false}\n"
-        # velocity factors: with footholds pinning each pose the crowded keyframes solve
-        "backend: {keyframe_min_spacing: 0.001, recover: false, leg: {model: velocity}}\n"
+        f"backend: {json.dumps(CROWDED)}\n"
     )
     out = tmp_path / "run"
     root = Path(__file__).resolve().parents[2]
@@ -224,12 +223,7 @@ def test_a_run_where_every_estimator_fails_leaves_no_folder(tmp_path: Path) -> N
             "dataset": {"path": str(DATA)},
             "estimators": ["isam2"],
             "outputs": {"figures": False},
-            # Velocity factors: with footholds pinning each pose the crowded keyframes solve.
-            "backend": {
-                "keyframe_min_spacing": 0.001,
-                "recover": False,
-                "leg": {"model": "velocity"},
-            },
+            "backend": CROWDED,
         }
     )
     with pytest.raises(SmootherError, match="indeterminant system near"):
