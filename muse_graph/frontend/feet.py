@@ -5,18 +5,16 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from muse_graph.robot import RobotModel
-
 F64 = NDArray[np.float64]
 
 
-def foot_jacobian_products(robot: RobotModel, q_all: F64) -> F64:
+def foot_jacobian_products(J: F64, cols: list[list[int]]) -> F64:
     """J_ℓ J_ℓᵀ (N, L, 3, 3), m²/rad², of the foot position in the base with respect to the
-    leg's own joints (``robot.legs`` order), for joint positions q_all (N, nq). Times the
-    encoder variance σ_q² (rad²) it is the FK covariance of the foot position."""
-    _, J = robot.leg_kinematics(q_all)
-    out = np.empty((J.shape[0], len(robot.legs), 3, 3))
-    for i, leg in enumerate(robot.legs):
-        Jl = J[:, i][:, :, list(robot.leg_v_indices(leg))]
+    leg's own joints: J (N, L, 3, nv) the feet's Jacobians from ``RobotModel.leg_kinematics``,
+    cols each leg's columns of nv (``robot.legs`` order). Times the encoder variance σ_q² (rad²)
+    it is the FK covariance of the foot position."""
+    out = np.empty((J.shape[0], len(cols), 3, 3))
+    for i, c in enumerate(cols):
+        Jl = J[:, i][:, :, c]
         out[:, i] = Jl @ np.swapaxes(Jl, 1, 2)
     return out

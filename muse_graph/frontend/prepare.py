@@ -444,6 +444,7 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
     v_legs, cov_legs, cov_gate, cal = leg_inputs(
         p_feet, J, cols, v_all, omega, contact, CalibrationInputs(rest, cal, p_feet, f_b), t, cfg
     )
+    feet_jjt = foot_jacobian_products(J, cols)  # the kinematics of every sample, computed once
     del J
     warnings.extend(cal.notes)
     R0 = initial_rotation(t, imu_ok, omega, f_b, v_legs, contact, cfg, warnings)
@@ -460,5 +461,5 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
         camera=contiguous(camera),
         warnings=warnings,
         calibration=cal,
-        feet_jjt=foot_jacobian_products(robot, jst.q_all),
+        feet_jjt=feet_jjt,
     )
