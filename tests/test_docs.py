@@ -1,18 +1,28 @@
-"""References to the design reference (docs/) and to BENCHMARKS.md resolve to real sections.
+"""References to the design reference (docs/) and to BENCHMARKS.md resolve to real sections,
+and what the docs name exists in the code.
 
 Code, tests, configs and the docs themselves cite sections as ``docs/<file>.md §<n>`` (or a
 range ``§<a>–<b>``); inside a docs page a bare ``§<n>`` means a section of that page. Config
 descriptions cite ``BENCHMARKS.md §D.<n>``. Each must name an existing file and a heading
 numbered so. The old starting design is cited nowhere outside docs/ any more.
+
+The design reference and the READMEs must match the code: every full config key they name
+(`` `frontend.slip.v_slip` ``) is a key of the schema, every repository path they name exists,
+and every estimator name and command is listed where the interfaces page and the README list
+them.
 """
 
 from __future__ import annotations
 
 import re
+import typing
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from pydantic import BaseModel
+
+from muse_graph.config import ESTIMATORS, Config
 
 ROOT = Path(__file__).resolve().parents[1]
 DOCS = ROOT / "docs"
@@ -115,3 +125,84 @@ def test_the_old_design_is_not_cited_outside_docs() -> None:
         if OLD_NAME in line
     ]
     assert not left, f"old {OLD_NAME} references (cite docs/<file>.md §<n>):\n" + "\n".join(left)
+
+
+# The pages that describe the code to its users: the design reference and the READMEs.
+DESCRIBING = (*sorted(DOCS.glob("*.md")), ROOT / "README.md", ROOT / "data" / "README.md")
+TOP_SECTIONS = tuple(Config.model_fields)
+# `frontend.slip.v_slip`, optionally `--set …=value` or `key: value`, but not a file name.
+CONFIG_KEY = re.compile(
+    rf"`(?:--set )?((?:{'|'.join(TOP_SECTIONS)})(?:\.[A-Za-z_]\w*)+)(?:\s*[=:][^`]*)?`"
+)
+REPO_DIRS = "muse_graph|factors|tests|configs|data|benchmarks|experiments"
+REPO_PATH = re.compile(rf"`((?:{REPO_DIRS})/[\w./-]*)`")
+
+
+def _key_exists(parts: list[str]) -> bool:
+    """Whether a dotted config key names a field of the schema (a dict field takes any rest)."""
+    model: type[BaseModel] = Config
+    for i, part in enumerate(parts):
+        field = model.model_fields.get(part)
+        if field is None:
+            return False
+        members = (field.annotation, *typing.get_args(field.annotation))
+        sub = [a for a in members if isinstance(a, type) and issubclass(a, BaseModel)]
+        if sub:
+            model = sub[0]
+            continue
+        is_dict = any(typing.get_origin(a) is dict or a is dict for a in members)
+        return i == len(parts) - 1 or is_dict
+    return True
+
+
+def test_config_keys_named_in_the_docs_exist() -> None:
+    bad, n_keys = [], 0
+    for page in DESCRIBING:
+        for m in CONFIG_KEY.finditer(page.read_text(encoding="utf-8")):
+            key = m.group(1)
+            if key.endswith((".py", ".md", ".yaml")):
+                continue  # a file such as simulate/sensors.py
+            n_keys += 1
+            if not _key_exists(key.split(".")):
+                bad.append(f"{_rel(page)}: {m.group(0)}")
+    assert n_keys > 50, f"only {n_keys} config keys found in the docs: is the pattern still right?"
+    assert not bad, "config keys the docs name but muse_graph/config.py lacks:\n" + "\n".join(bad)
+
+
+def test_the_key_check_rejects_a_wrong_key() -> None:
+    assert _key_exists(["frontend", "calibration", "search_s"])
+    assert _key_exists(["dataset", "simulate", "options", "slippery_start"])  # a dict's key
+    assert not _key_exists(["backend", "imu", "acc_noise_density"]), "moved to sensors.imu"
+    assert not _key_exists(["frontend", "slip", "v_slip", "x"]), "a leaf has no children"
+
+
+def test_repository_paths_named_in_the_docs_exist() -> None:
+    missing = [
+        f"{_rel(page)}: {m.group(1)}"
+        for page in DESCRIBING
+        for m in REPO_PATH.finditer(page.read_text(encoding="utf-8"))
+        if not (ROOT / m.group(1).rstrip("/")).exists()
+    ]
+    assert not missing, "paths named in the docs that the repository lacks:\n" + "\n".join(missing)
+
+
+def test_every_estimator_and_command_is_listed() -> None:
+    interfaces = (DOCS / "interfaces.md").read_text(encoding="utf-8")
+    table = interfaces.split("### 4.1", 1)[1].split("###", 1)[0]
+    unlisted = [n for n in ESTIMATORS if f"`{n}`" not in table]
+    assert not unlisted, f"docs/interfaces.md §4.1 does not list estimators {unlisted}"
+    from muse_graph.cli import app
+
+    commands = sorted(
+        c.name or c.callback.__name__.removesuffix("_cmd")
+        for c in app.registered_commands
+        if c.callback
+    )
+    assert len(commands) >= 9, f"expected the 9 muse-graph commands, found {commands}"
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    in_readme = set(re.findall(r"^\| `([a-z]+)[ `]", readme, re.M))  # the command table's rows
+    span = re.search(r"`muse-graph ([a-z |]+)`", interfaces.split("## 6.", 1)[1])
+    in_interfaces = set(span.group(1).split(" | ")) if span else set()
+    for where, listed in (("README.md", in_readme), ("docs/interfaces.md §6", in_interfaces)):
+        absent = [c for c in commands if c not in listed]
+        assert not absent, f"{where} does not list the commands {absent}"
