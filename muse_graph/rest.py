@@ -39,6 +39,8 @@ N_SIGMA = 6.0  # a still window's mean stays within this many standard errors of
 GYRO_FLOOR = 1e-4  # rad/s: smallest standard error (noise-free logs)
 ACC_FLOOR = 1e-3  # m/s² (or the log's unit): the same for the specific force
 Q_FLOOR = 1e-4  # rad: the same for joint angles
+GYRO_MAX = 0.1  # rad/s: a standing robot's 0.1-s mean gyro is bias and noise only (room for
+# a poor gyro's zero-rate offset, ~6 deg/s; the relative test above rejects motion)
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,7 +79,7 @@ def find_rest(
     max_s: float | None = None,
     search_s: float | None = 0.0,
     gravity: float | None = None,
-    gyro_max: float = 0.02,
+    gyro_max: float = GYRO_MAX,
     acc_tol: float = 0.3,
     window_s: float = WINDOW_S,
     n_sigma: float = N_SIGMA,

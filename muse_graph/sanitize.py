@@ -47,7 +47,6 @@ ACC_REST_RANGE = (9.0, 10.6)  # m/s²: g is 9.78-9.83 on Earth; the band allows 
 GAP_PERIODS = 3.0  # an interval this many median periods long means samples are missing
 BURST_PERIODS = 0.5  # an interval shorter than this many median periods is a burst's
 REST_WINDOW_S = 0.5  # length of the quiet stretch that counts as rest, s
-REST_GYRO_MAX = 0.1  # rad/s: a standing robot's 0.1-s mean gyro is bias and noise only
 # Gyro units. Windows (length, accelerometer smoothing), s: 0.2 s follows a trot's body sway,
 # 0.5 s slow swaying; longer windows span whole gait cycles, whose tilt change nets to ~0.
 GYRO_WINDOWS_S = ((0.2, 0.1), (0.5, 0.2))
@@ -295,12 +294,10 @@ def _gap_warnings(s: Stream, lo: int, hi: int, at: Callable[[Stamp], float]) -> 
 
 
 def first_rest(imu: ImuStream) -> Rest | None:
-    """The first rest anywhere in ``imu`` (at least REST_WINDOW_S, gyro under REST_GYRO_MAX, no
+    """The first rest anywhere in ``imu`` (at least REST_WINDOW_S, the default gyro gate, no
     gravity gate: the units are not known yet), by the one detector; what ``inspect`` and the
     doctor report on."""
-    return find_rest(
-        imu.t_ns, imu.acc, imu.gyro, min_s=REST_WINDOW_S, search_s=None, gyro_max=REST_GYRO_MAX
-    )
+    return find_rest(imu.t_ns, imu.acc, imu.gyro, min_s=REST_WINDOW_S, search_s=None)
 
 
 def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[str]:
@@ -313,7 +310,6 @@ def _check_accelerometer(rec: Recording, at: Callable[[Stamp], float]) -> list[s
         min_s=REST_WINDOW_S,
         max_s=REST_WINDOW_S,
         search_s=None,
-        gyro_max=REST_GYRO_MAX,
     )
     if rest is None:
         return [

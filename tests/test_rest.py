@@ -60,7 +60,8 @@ def _bias_ok(got, n: int, edge: int = 0) -> None:
     assert np.all((got.acc_std > 0.8 * SIGMA_A) & (got.acc_std < 1.2 * a_spread)), (
         f"acc spread {got.acc_std} m/s², noise {SIGMA_A:.2e}"
     )
-    assert abs(np.linalg.norm(got.acc_mean) - G) < 0.02, f"|f| at rest {got.acc_mean} m/s²"
+    f_tol = 0.02 + edge * 1.5 / n  # noise allowance plus the edge samples' pull
+    assert abs(np.linalg.norm(got.acc_mean) - G) < f_tol, f"|f| at rest {got.acc_mean} m/s²"
 
 
 def test_rest_at_the_start_is_found_by_default() -> None:
@@ -151,3 +152,17 @@ def test_the_first_of_two_rests_is_taken() -> None:
     assert later is not None, "the 1.5-s rest was not found"
     t0 = (later.t0_ns - t_ns[0]) * 1e-9
     assert abs(t0 - 7.0) < EDGE_S, f"min_s 1 s skips the 0.6-s rest: found {t0:.3f} s, not 7"
+
+
+def test_a_poor_gyros_zero_rate_offset_does_not_hide_the_rest() -> None:
+    # A consumer MEMS gyro may read 1-3 deg/s at rest; the rest must still be found (and its
+    # mean is then that offset), since the calibration exists to measure it.
+    offset = np.array([0.03, -0.02, 0.025])  # rad/s, |offset| = 0.044 rad/s = 2.5 deg/s
+    t_ns, acc, gyro = _imu([(0.0, 2.0)], 6.0)
+    got = find_rest(t_ns, acc, gyro + offset, gravity=G)
+    assert got is not None, "a 2-s standstill with a 2.5 deg/s gyro offset was not found"
+    assert abs(got.duration_s - 2.0) < EDGE_S, f"rest {got.duration_s:.3f} s, not 2 s"
+    err = np.abs(got.gyro_mean - (BIAS + offset))
+    assert (err < 5 * SIGMA_G / np.sqrt(got.stop - got.start)).all(), f"offset off by {err}"
+    spun = find_rest(t_ns, acc, gyro + np.array([0.0, 0.0, 0.2]), gravity=G)
+    assert spun is None, "a steady 0.2 rad/s turn on the spot was taken for a rest"

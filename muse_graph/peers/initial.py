@@ -76,9 +76,6 @@ def initial_state(
     )
 
 
-REST_GYRO_MAX = 0.1  # rad/s: largest 0.1-s mean gyro norm at rest (room for a poor gyro's bias)
-
-
 def rest_bias(
     rec: Recording, init: InitialState, R_b_imu: F64, window_s: float
 ) -> tuple[F64, F64] | None:
@@ -100,7 +97,6 @@ def rest_bias(
         min_s=window_s,
         max_s=window_s,
         gravity=g,
-        gyro_max=REST_GYRO_MAX,
     )
     if rest is None:
         return None
