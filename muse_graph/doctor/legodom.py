@@ -9,8 +9,9 @@ gravity reference (no legs involved). Over all windows the correlation of the tw
 gives the direction (a wrong foot frame or a flipped joint makes it small or negative) and the
 regression slope the magnitude.
 
-Slip gate: at rest every stance foot is still, so each flag the frontend's slip gate (speed over
-``frontend.slip.v_slip`` for ``n_debounce`` samples) would raise there is a false alarm.
+Slip gate: at rest every stance foot is still, so each flag the front end's slip gate raises
+there is a false alarm (the speed gate: speed over ``frontend.slip.v_slip`` for ``n_debounce``
+samples, replayed here; the chi2 gate: the front end's own flags).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from muse_graph.doctor.context import DoctorInput
 from muse_graph.doctor.imu import rest_rows
 from muse_graph.doctor.report import Report, Status
 from muse_graph.frontend.attitude import nlo_step
+from muse_graph.frontend.pipeline import FilterPipeline
 from muse_graph.frontend.slip import debounce_step
 from muse_graph.geometry import level_attitude
 
@@ -147,7 +149,11 @@ def leg_odometry_check(di: DoctorInput, stance: BoolA | None, report: Report) ->
 
 
 def slip_gate_check(di: DoctorInput, stance: BoolA | None, report: Report) -> None:
-    """Row "slip gate at rest": the share of rest samples the slip gate would flag, per leg."""
+    """Row "slip gate at rest": the share of rest stance samples the slip gate flags, per leg.
+
+    The speed gate is replayed here on the rest's leg velocities (and a ``v_slip`` suggested);
+    the chi2 gate needs the front end's covariances, so its own flags are counted.
+    """
     name = "slip gate at rest"
     rows = rest_rows(di)
     sc = di.cfg.frontend.slip
@@ -157,6 +163,34 @@ def slip_gate_check(di: DoctorInput, stance: BoolA | None, report: Report) -> No
     if not sc.enabled:
         report.add(name, "pass", "slip detection is off (frontend.slip.enabled: false)")
         return
+    if sc.gate == "chi2":
+        rates, head = _chi2_rates(di), f"chi2 gate (false_alarm {sc.false_alarm:g})"
+        p999 = None
+    else:
+        rates, p999 = _speed_rates(di, stance, rows)
+        head = f"speed gate (v_slip {sc.v_slip:g} m/s)"
+    worst = max(rates)
+    status: Status = "pass"
+    if worst >= FALSE_ALARM_FAIL:
+        status = "fail"
+    elif worst >= FALSE_ALARM_WARN:
+        status = "warn"
+    per_leg = ", ".join(
+        f"{leg} {100 * r:.1f} %" for leg, r in zip(di.robot.legs, rates, strict=True)
+    )
+    detail = f"false alarms of the {head}: {per_leg}"
+    if p999 is not None:
+        detail += f"; foot speed at rest p99.9 {p999:.3f} m/s"
+        if status != "pass":
+            report.suggest["frontend.slip.v_slip"] = float(f"{max(sc.v_slip, 1.5 * p999):.2g}")
+    report.add(name, status, detail)
+
+
+def _speed_rates(di: DoctorInput, stance: BoolA | None, rows: slice) -> tuple[list[float], float]:
+    """Per leg, the share of rest stance samples the speed gate flags, and the p99.9 of the
+    stance feet's horizontal speed at rest, m/s."""
+    assert di.rest is not None
+    sc = di.cfg.frontend.slip
     R0 = level_rotation(di.R_bi @ di.rest.acc_mean)
     v = np.einsum("ij,nlj->nli", R0, di.kin.v[rows])  # base at rest: feet move by -v_leg
     speed = np.linalg.norm(v[..., :2], axis=-1)  # (M, L)
@@ -171,20 +205,15 @@ def slip_gate_check(di: DoctorInput, stance: BoolA | None, report: Report) -> No
             )
             flagged += int(slipping)
         rates.append(flagged / max(1, int(st[:, i].sum())))
-    worst = max(rates)
-    status: Status = "pass"
-    if worst >= FALSE_ALARM_FAIL:
-        status = "fail"
-    elif worst >= FALSE_ALARM_WARN:
-        status = "warn"
-    p999 = float(np.percentile(speed[st], 99.9)) if st.any() else 0.0
-    per_leg = ", ".join(
-        f"{leg} {100 * r:.1f} %" for leg, r in zip(di.robot.legs, rates, strict=True)
-    )
-    detail = (
-        f"false alarms at v_slip {sc.v_slip:g} m/s: {per_leg}; foot speed at rest p99.9 "
-        f"{p999:.3f} m/s"
-    )
-    if status != "pass":
-        report.suggest["frontend.slip.v_slip"] = float(f"{max(sc.v_slip, 1.5 * p999):.2g}")
-    report.add(name, status, detail)
+    return rates, float(np.percentile(speed[st], 99.9)) if st.any() else 0.0
+
+
+def _chi2_rates(di: DoctorInput) -> list[float]:
+    """Per leg, the share of the front end's stance samples inside the rest (its inner part) that
+    it flags."""
+    assert di.rest is not None and di.robot is not None
+    fr = FilterPipeline(di.robot, di.cfg.frontend).run(di.rec)
+    t_imu = di.rec.imu.t_ns
+    inside = (fr.t_ns >= t_imu[di.rest.start]) & (fr.t_ns <= t_imu[di.rest.stop - 1])
+    st, sl = fr.contact[inside], fr.slip[inside]
+    return [float((sl[:, i] & st[:, i]).sum() / max(1, st[:, i].sum())) for i in range(st.shape[1])]

@@ -129,13 +129,23 @@ def test_forces_in_counts_are_named_and_thresholds_scale(trot: Recording) -> Non
 
 
 def test_the_slip_gate_false_alarm_rate_at_rest(trot: Recording) -> None:
-    cfg = config_from_dict({"frontend": {"slip": {"v_slip": 0.005, "v_slip_leave": 0.003}}})
-    rep = _doctor(trot, cfg)
+    # The speed gate at 5 mm/s flags a still foot's noise; the doctor replays it and suggests
+    # a v_slip above the rest's foot speed.
+    speed = {"gate": "speed", "v_slip": 0.005, "v_slip_leave": 0.003}
+    rep = _doctor(trot, config_from_dict({"frontend": {"slip": speed}}))
     status, detail = _row(rep, "slip gate at rest")
-    assert status in ("warn", "fail"), detail
+    assert status in ("warn", "fail") and "speed gate" in detail, detail
     assert rep.suggest["frontend.slip.v_slip"] > 0.005, rep.suggest
+    # The default chi2 gate: the front end's own flags, at a false-alarm rate of 1e-3 before
+    # debouncing, stay under 1 % of the rest's stance samples.
     status, detail = _row(_doctor(trot), "slip gate at rest")
-    assert status == "pass" and "FL 0.0 %" in detail, detail
+    assert status == "pass" and "chi2 gate" in detail and "FL 0.0 %" in detail, detail
+    # A chi2 gate with no model error and a 30 % false-alarm rate flags the rest's noise.
+    loose = {"false_alarm": 0.3, "false_alarm_leave": 0.5, "gate_model_std": 0.0}
+    rep = _doctor(trot, config_from_dict({"frontend": {"slip": loose}}))
+    status, detail = _row(rep, "slip gate at rest")
+    assert status in ("warn", "fail"), f"a 30 % false-alarm gate passed at rest: {detail}"
+    assert "frontend.slip.v_slip" not in rep.suggest, "v_slip is unused by the chi2 gate"
 
 
 def test_a_gap_and_near_duplicate_stamps_are_warned(trot: Recording) -> None:
