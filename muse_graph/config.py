@@ -364,14 +364,15 @@ class JointSensorConfig(StrictModel):
         1.1e-4,
         gt=0,
         description="joint angle noise, rad (assumption: quantisation of a 14-bit absolute "
-        "encoder, 2π/2¹⁴/√12); no estimator reads it yet (the peers' contact_sigma is a model "
-        "noise)",
+        "encoder, 2π/2¹⁴/√12); used only when the front end finds no rest to calibrate on "
+        "(frontend.calibration); the peers' contact_sigma is a model noise",
     )
     velocity_std: float = Field(
         0.1,
         gt=0,
         description="joint velocity noise, rad/s, propagated through the leg Jacobian by the "
-        "front end (assumption: no datasheet figure; that encoder differenced at 1 kHz gives "
+        "front end when it finds no rest to calibrate on (frontend.calibration measures it "
+        "otherwise) (assumption: no datasheet figure; that encoder differenced at 1 kHz gives "
         "0.16 rad/s before any filtering)",
     )
 
@@ -463,8 +464,18 @@ class ContactConfig(StrictModel):
         "torque when there are no foot forces but joint torques; recorded passes the robot's "
         "own contact flags through",
     )
-    f_enter: float = Field(30.0, gt=0, description="enter stance above this force, N")
-    f_leave: float = Field(15.0, ge=0, description="leave stance below this force, N")
+    f_enter: float = Field(
+        30.0,
+        gt=0,
+        description="enter stance above this force, N; used only when the rest calibration "
+        "gives no per-leg thresholds (frontend.calibration.enter_fraction)",
+    )
+    f_leave: float = Field(
+        15.0,
+        ge=0,
+        description="leave stance below this force, N; used only when the rest calibration "
+        "gives no per-leg thresholds (frontend.calibration.leave_fraction)",
+    )
     torque_dynamics: bool = Field(
         False,
         description="torque mode: subtract the leg's RNEA torque (q, dq, ddq); false: quasi-static",
@@ -491,7 +502,10 @@ class LegOdometryConfig(StrictModel):
         25.0, gt=0, description="low-pass cutoff of the finite-difference joint velocity, Hz"
     )
     gyro_std: float = Field(
-        0.01, ge=0, description="angular-rate noise propagated through the ω×p term, rad/s"
+        0.01,
+        ge=0,
+        description="angular-rate noise propagated through the ω×p term, rad/s; the rest "
+        "calibration's gyro noise replaces it when a rest is found",
     )
     velocity_std_floor: float = Field(
         0.05,
