@@ -511,7 +511,24 @@ class SlipConfig(StrictModel):
         "(why 0.07: BENCHMARKS.md §D.1)",
     )
     n_debounce: int = Field(
-        2, ge=1, description="consecutive samples above v_slip before a leg is flagged"
+        2,
+        ge=1,
+        description="fewest consecutive samples above the entry threshold (v_slip, or the chi2 "
+        "gate's) before the estimate treats a leg as slipping (and debounce_s)",
+    )
+    debounce_s: float = Field(
+        0.02,
+        ge=0,
+        description="the estimate treats a leg as slipping once it stays above the entry "
+        "threshold this long, s (in median steps, at least n_debounce samples)",
+    )
+    report_s: float = Field(
+        0.04,
+        ge=0,
+        description="a slip is reported (result slip flags, the back end's drop mode) once the "
+        "leg has been above the entry threshold or slipping this long, s (at least "
+        "debounce_s); shorter excursions, e.g. a real leg's touchdown and lift-off "
+        "transients, only leave the average (BENCHMARKS.md, issue 18)",
     )
     v_slip_leave: float = Field(
         0.03,

@@ -78,7 +78,8 @@ class FilterParams(NamedTuple):
     slip_on: bool  # kinematic slip test
     v_slip: float  # foot speed entering slip, m/s
     v_slip_leave: float  # foot speed leaving slip, m/s (capped at v_slip)
-    n_debounce: int  # samples above v_slip before a leg is flagged
+    n_debounce: int  # samples above v_slip before a leg is flagged (for the estimate)
+    n_report: int  # samples a leg is suspect or flagged before its slip is reported (output)
     slip_gain: float  # leg covariance factor when only slipping legs remain (inflate: any slip)
     slip_inflate: bool  # keep slipping legs in the average, inflate R1 (the paper); else drop
     slip_chi2: bool  # χ² gate on the foot velocity's Mahalanobis norm instead of v_slip
@@ -200,10 +201,15 @@ class Fusion(NamedTuple):
 
 
 class Legs(NamedTuple):
-    """Per-leg slip debouncer state and scratch, (L,) or (L, 3), updated in place."""
+    """Per-leg slip debouncer state and scratch, (L,) or (L, 3), updated in place: counters
+    (samples above the entry threshold), kin_slip (flagged by the kinematic test), age
+    (samples suspect or flagged, for the report), flag (this step's slip for the estimate),
+    use, v_legs."""
 
     counters: NDArray[np.int64]
     kin_slip: BoolA
+    age: NDArray[np.int64]
+    flag: BoolA
     use: BoolA
     v_legs: F64
 
@@ -344,7 +350,7 @@ def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
 @njit(cache=True, inline="always")
 def legs_step(
     par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
-    counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+    counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov,
 ):  # fmt: skip
     """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
     update; writes ``slip`` (N, L), ``leg_v`` (N, 3), ``leg_cov`` (N, 3, 3) and returns the
@@ -356,6 +362,10 @@ def legs_step(
     flagged only after n_debounce samples, but left out of the average already when clean legs
     remain, so a starting slide does not pull the velocity the test itself relies on. Inflate
     mode (the paper): every stance leg is averaged, R1 × slip_gain while any of them slips.
+
+    The estimate acts on a slip after n_debounce samples; ``slip`` reports it only once the
+    leg has been suspect or flagged for n_report samples (``debounce_s``): a touchdown or
+    lift-off transient is left out of the average without being called a slip.
 
     Each leg's velocity adds the rolling foot's term (ω_f,b − b̂) × (r R̂ᵀ e_z): the sphere's
     contact point, not its centre (the FK foot point), is at rest (docs/frontend.md §3.5).
@@ -387,22 +397,26 @@ def legs_step(
                 counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
             )
             s = kin_slip[leg] or cone[k, leg]
+            age[leg] = age[leg] + 1 if (counters[leg] > 0 or kin_slip[leg]) else 0
         else:
             counters[leg] = 0
             kin_slip[leg] = False
-        slip[k, leg] = s
+            age[leg] = 0
+        flag[leg] = s
+        # reported: a cone violation at once, a kinematic slip once it has lasted n_report
+        slip[k, leg] = s and (cone[k, leg] or age[leg] >= par.n_report)
         any_stance = any_stance or stance
         any_good = any_good or (stance and not s)
         any_clean = any_clean or (stance and not s and counters[leg] == 0)
     any_slip = False
     for leg in range(use.shape[0]):
-        any_slip = any_slip or (contact[k, leg] and slip[k, leg])
+        any_slip = any_slip or (contact[k, leg] and flag[leg])
         if par.slip_inflate:
             use[leg] = contact[k, leg]
         elif any_clean:
-            use[leg] = contact[k, leg] and not slip[k, leg] and counters[leg] == 0
+            use[leg] = contact[k, leg] and not flag[leg] and counters[leg] == 0
         elif any_good:
-            use[leg] = contact[k, leg] and not slip[k, leg]
+            use[leg] = contact[k, leg] and not flag[leg]
         else:
             use[leg] = contact[k, leg]
     gain = 1.0
@@ -468,6 +482,8 @@ def _initial_state(par, sens, g_w):
     legs = Legs(
         np.zeros(n_legs, dtype=np.int64),
         np.zeros(n_legs, dtype=np.bool_),
+        np.zeros(n_legs, dtype=np.int64),
+        np.zeros(n_legs, dtype=np.bool_),
         np.zeros(n_legs, dtype=np.bool_),
         np.empty((n_legs, 3)),
     )
@@ -504,7 +520,7 @@ def run_filter(par, sens, cam, out):
     mag_b, mag_ok = cam.mag_b, cam.mag_ok
     R_bar, q_bar, b_bar, q_hat, b_hat, P_att = att
     x, P, C, Pee, cam_pos_cov, cam_vel_cov, u_prev, a_w, v_prev = kf
-    counters, kin_slip, use, v_legs = legs
+    counters, kin_slip, age, flag, use, v_legs = legs
     anchor, R_wo, p_wo, m_n = anc
     out_p, out_q, out_v, out_b, out_cov_p, out_cov_v, out_cov_att = (
         out.p, out.q, out.v, out.b, out.cov_p, out.cov_v, out.cov_att
@@ -535,7 +551,7 @@ def run_filter(par, sens, cam, out):
         u_prev = predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev)
         n_s = legs_step(
             par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
-            counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+            counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov,
         )  # fmt: skip
         if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
             observer_correct(par, dt[k], leg_v[k], obs_v, obs_g, obs_ok)

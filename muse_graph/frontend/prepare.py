@@ -8,6 +8,7 @@ flags take the previous sample), the camera as in :mod:`muse_graph.frontend.came
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -80,11 +81,20 @@ class Prepared:
 _AID_MODES = {"constant": AID_CONSTANT, "leg_observer": AID_LEG_OBSERVER, "kf_acceleration": AID_KF}
 
 
+def debounce_samples(n_min: int, debounce_s: float, step_s: float) -> int:
+    """Samples a slip must persist: ``debounce_s`` in steps of step_s (s, the median step;
+    ≤ 0: unknown, n_min only), and at least n_min."""
+    if step_s <= 0.0:
+        return int(n_min)
+    return max(int(n_min), math.ceil(debounce_s / step_s - 1e-9))
+
+
 def kernel_params(
-    cfg: FrontendConfig, gravity: float, use_camera: bool, aid_min_dt: float = 0.0
+    cfg: FrontendConfig, gravity: float, use_camera: bool, step_s: float = 0.0
 ) -> FilterParams:
     """The kernel's scalar settings from the front-end config, |g| (m/s²), the camera use and
-    the shortest span of the kf_acceleration aiding difference (s; half a median step)."""
+    the median step step_s (s; 0: unknown): the kf_acceleration aiding differences over at
+    least half of it, and the slip debounce counts its ``debounce_s`` in it."""
     a, fu, s = cfg.attitude, cfg.fusion, cfg.slip
     return FilterParams(
         gravity=float(gravity),
@@ -103,7 +113,7 @@ def kernel_params(
         gap_gyro_std=float(a.gap_gyro_std),
         aid_mode=_AID_MODES[a.gravity_reference],
         aid_timeout_s=float(a.aiding_timeout_s),
-        aid_min_dt=float(aid_min_dt),
+        aid_min_dt=0.5 * float(step_s),
         obs_kv=float(2.0 * 0.7 * a.observer_bandwidth),
         obs_kg=float(a.observer_bandwidth**2),
         acc_density=float(fu.acc_noise_density),
@@ -119,7 +129,8 @@ def kernel_params(
         slip_on=bool(s.enabled),
         v_slip=float(s.v_slip),
         v_slip_leave=float(s.v_slip_leave),
-        n_debounce=int(s.n_debounce),
+        n_debounce=debounce_samples(s.n_debounce, s.debounce_s, step_s),
+        n_report=debounce_samples(s.n_debounce, max(s.debounce_s, s.report_s), step_s),
         slip_gain=float(s.slip_covariance_gain),
         slip_inflate=s.mode == "inflate",
         slip_chi2=s.gate == "chi2",
@@ -466,11 +477,11 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
         dt, imu_ok, q_att_extra, omega, f_b, p_feet, v_legs, cov_legs, cov_gate, contact, cone, R0,
         w_feet, robot.foot_radii,
     )  # fmt: skip
-    aid_min_dt = 0.5 * float(np.median(dt[1:])) if dt.size > 1 else 0.0
+    step_s = float(np.median(dt[1:])) if dt.size > 1 else 0.0
     return Prepared(
         t=t,
         legs=legs,
-        params=kernel_params(cfg, rec.meta.gravity, use_camera, aid_min_dt),
+        params=kernel_params(cfg, rec.meta.gravity, use_camera, step_s),
         sensors=contiguous(sensors),
         camera=contiguous(camera),
         warnings=warnings,

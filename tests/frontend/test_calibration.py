@@ -71,18 +71,12 @@ def test_event_precision_recall_counts_runs_above_the_speed() -> None:
     assert p == pytest.approx(0.5) and r == pytest.approx(0.5), (p, r)
 
 
-@pytest.mark.xfail(
-    reason="with the rolling-foot term (issues 17-19) the pooled precision on dev seeds 0-2 is "
-    "0.895 (per seed 0.88/1.00, 0.97/0.98, 0.85/1.00; point feet 0.92, 1.00, 0.87): seed 0's "
-    "filter velocity is captured by slipping legs at 21-23.5 s, 1 s longer than with point "
-    "feet; seeds 3-6 pooled 0.940 against 0.938 with point feet",
-    strict=False,
-)
 def test_per_event_slip_precision_and_recall_on_the_slippery_sheet(sim) -> None:
     # Issue 18's acceptance: per-event precision >= 0.9 and recall >= 0.8 for slips faster than
-    # 0.1 m/s, at defaults, realism nominal; pooled over dev seeds 0-2 (per seed 0.92/1.00,
-    # 1.00/0.98, 0.87/0.97). Report seeds 1000-1019 (bench_slip_events): mean 0.93 / 0.98, with
-    # two seeds below 0.9 in precision (0.79, 0.38: fragmented flags on one leg).
+    # 0.1 m/s, at defaults, realism nominal; pooled over dev seeds 0-2. It was an xfail at 0.895
+    # while a slip was reported after 2 samples (8 ms): a slip is now reported after
+    # slip.report_s (0.04 s), the estimate acts after slip.debounce_s (0.02 s); per seed
+    # P / R 0.94/0.94, 0.95/0.92, 0.93/0.80, pooled 0.94 / 0.89 (dev seeds 0-9 0.974 / 0.924).
     from benchmarks.bench_slip_events import figures
 
     robot = load_robot("aliengo")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -136,9 +137,14 @@ def test_suspect_leg_is_left_out_before_the_slip_flag(robot, rec) -> None:
         rec.replace(joints=dataclasses.replace(js, dq=dq))
     )
     fl = res.legs.index("FL")
-    n_deb = FrontendConfig().slip.n_debounce
-    assert not res.slip[k0 : k0 + n_deb - 1, fl].any(), "FL flagged before the debounce"
-    assert res.slip[k0 + n_deb - 1 : k0 + 100, fl].all(), "FL not flagged after the debounce"
+    # The slip is reported once FL has been above the gate for report_s (in steps, at least
+    # n_debounce); the estimate leaves FL out from the first sample.
+    sc = FrontendConfig().slip
+    step = float(np.median(np.diff(res.t_ns))) * 1e-9
+    n_rep = max(sc.n_debounce, math.ceil(max(sc.debounce_s, sc.report_s) / step - 1e-9))
+    assert n_rep < 50, f"report debounce {n_rep} samples: the test needs a shorter one"
+    assert not res.slip[k0 : k0 + n_rep - 1, fl].any(), "FL reported before the debounce"
+    assert res.slip[k0 + n_rep - 1 : k0 + 100, fl].all(), "FL not reported after the debounce"
     gt = rec.groundtruth
     assert gt is not None and gt.velocity is not None
     R = quat_to_rot(gt.quat[k0 : k0 + 100])
