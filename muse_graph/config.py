@@ -758,6 +758,25 @@ class FusionConfig(StrictModel):
         description="correlation time of leg_drift_std's error, s: the error is fixed in the "
         "base, so it turns in the world with the heading (a flat trot turns every ~10 s)",
     )
+    tilt_offset_std: float = Field(
+        0.01,
+        ge=0,
+        description="std of the tilt offset of the attitude per base axis (roll, pitch), rad: "
+        "the accelerometer's cross-axis sensitivity (~1 %, Bosch BMI088 datasheet) and the IMU's "
+        "mounting error (~0.5°) tilt the gravity the attitude filters level on, which no "
+        "attitude filter observes; it turns the leg velocity (a forward speed into a vertical "
+        "one). The KF's gain does not model it, its reported covariance does (P + D, "
+        "docs/frontend.md §7.6); 0: not modelled",
+    )
+    yaw_drift_density: float = Field(
+        0.01,
+        ge=0,
+        description="random walk of the heading error while the yaw is gyro-only (camera off "
+        "or stale), rad/√s: the gyro's scale, cross-axis and bias errors left after the rest "
+        "calibration. It turns the leg velocity about world z. 0.01: the RMS heading error of "
+        "10 dev-seed 30-s flat trots, camera off, nominal realism, 3.4° at 30 s (BENCHMARKS.md "
+        "issue 17); 0: not modelled",
+    )
     p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
     p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")
     gap_acc_std: float = Field(

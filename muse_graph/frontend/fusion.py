@@ -58,13 +58,14 @@ def kf_predict(x, P, u0, u1, dt, acc_density, C):
 
 
 @njit(cache=True)
-def kf_update(x, P, z, Rz, offset, C):
+def kf_update(x, P, z, Rz, offset, C, K_out=None):
     """Update with a 3-vector measurement z of x[offset:offset+3] (0: position, 3: velocity).
 
     z: (3,) world frame; Rz: (3, 3) its covariance. x (6,), P (6, 6) updated in place, and
     C (6, 3) = cov(x, e), the cross-covariance with the camera drift e (see
     ``kf_update_camera_position``), which this update leaves out of the measurement.
-    Returns the squared Mahalanobis distance of the innovation (for diagnostics).
+    K_out: optional (6, 3), receives the gain. Returns the squared Mahalanobis distance of the
+    innovation (for diagnostics).
     """
     y = z - x[offset : offset + 3]
     S = np.empty((3, 3))
@@ -90,6 +91,8 @@ def kf_update(x, P, z, Rz, offset, C):
         for j in range(3):
             C[a, j] -= K[a, 0] * HC[0, j] + K[a, 1] * HC[1, j] + K[a, 2] * HC[2, j]
     _symmetrize(P)
+    if K_out is not None:
+        K_out[:, :] = K
     d2 = 0.0
     for i in range(3):
         for j in range(3):
@@ -98,13 +101,14 @@ def kf_update(x, P, z, Rz, offset, C):
 
 
 @njit(cache=True)
-def kf_update_camera_position(x, P, C, Pee, z, Rw):
+def kf_update_camera_position(x, P, C, Pee, z, Rw, K_out=None):
     """Schmidt (consider) update with a camera position z = p + e + w.
 
     e (3,) is the camera's drift, a correlated error that the filter does not estimate (its
     mean stays 0) but whose covariance Pee (3, 3) and cross-covariance C = cov(x, e) (6, 3)
     it carries, so that the many samples sharing one drift are not averaged as if independent.
-    w: white noise of covariance Rw (3, 3). x (6,), P (6, 6), C (6, 3) updated in place.
+    w: white noise of covariance Rw (3, 3). x (6,), P (6, 6), C (6, 3) updated in place;
+    K_out: optional (6, 3), receives the gain.
     """
     y = z - x[0:3]
     S = np.empty((3, 3))
@@ -132,3 +136,60 @@ def kf_update_camera_position(x, P, C, Pee, z, Rw):
         for j in range(3):
             C[a, j] -= K[a, 0] * Ez[0, j] + K[a, 1] * Ez[1, j] + K[a, 2] * Ez[2, j]
     _symmetrize(P)
+    if K_out is not None:
+        K_out[:, :] = K
+
+
+@njit(cache=True)
+def consider_predict(D, Ca, dt):
+    """Propagate the attitude-error part of the covariance over dt (docs/frontend.md §7.6):
+    D (6, 6) = cov(G a) ← Φ D Φᵀ and Ca (6, 3) = cov(G a, a) ← Φ Ca, Φ = [[I, dt I], [0, I]];
+    in place."""
+    for i in range(3):
+        for j in range(3):
+            Ca[i, j] += dt * Ca[3 + i, j]
+    for i in range(6):
+        for j in range(3):
+            D[i, j] += dt * D[i, 3 + j]
+    for i in range(3):
+        for j in range(6):
+            D[i, j] += dt * D[3 + i, j]
+
+
+@njit(cache=True)
+def consider_update(D, Ca, K, offset, Ha, Paa):
+    """The attitude-error part of the covariance after an update of x[offset:offset+3] with
+    the gain K (6, 3) (the filter's own, which does not model a): the error part G a becomes
+    (I − K H) G a − K Ha a, with Ha (3, 3) the measurement's sensitivity to a (zeros when it
+    does not depend on a). D (6, 6) = cov(G a), Ca (6, 3) = cov(G a, a), Paa (3, 3) = cov(a);
+    D and Ca in place."""
+    # with A = I − K H: D ← A D Aᵀ − A Ca (K Ha)ᵀ − (K Ha) Caᵀ Aᵀ
+    # + (K Ha) Paa (K Ha)ᵀ, and Ca ← A Ca − (K Ha) Paa.
+    KH = np.zeros((6, 3))  # K Ha
+    for a in range(6):
+        for j in range(3):
+            KH[a, j] = K[a, 0] * Ha[0, j] + K[a, 1] * Ha[1, j] + K[a, 2] * Ha[2, j]
+    HD = D[offset : offset + 3].copy()  # H D (3, 6)
+    AD = D.copy()  # A D = D − K H D
+    for a in range(6):
+        for c in range(6):
+            AD[a, c] -= K[a, 0] * HD[0, c] + K[a, 1] * HD[1, c] + K[a, 2] * HD[2, c]
+    HCa = Ca[offset : offset + 3].copy()
+    ACa = Ca.copy()  # A Ca
+    for a in range(6):
+        for j in range(3):
+            ACa[a, j] -= K[a, 0] * HCa[0, j] + K[a, 1] * HCa[1, j] + K[a, 2] * HCa[2, j]
+    KHP = np.zeros((6, 3))  # K Ha Paa
+    for a in range(6):
+        for j in range(3):
+            KHP[a, j] = KH[a, 0] * Paa[0, j] + KH[a, 1] * Paa[1, j] + KH[a, 2] * Paa[2, j]
+    for a in range(6):  # D ← (A D) Aᵀ = A D − (A D) Hᵀ Kᵀ
+        for c in range(6):
+            s = AD[a, c]
+            for j in range(3):
+                s -= AD[a, offset + j] * K[c, j]
+                s -= ACa[a, j] * KH[c, j] + KH[a, j] * ACa[c, j] - KHP[a, j] * KH[c, j]
+            D[a, c] = s
+    for a in range(6):
+        for j in range(3):
+            Ca[a, j] = ACa[a, j] - KHP[a, j]

@@ -31,7 +31,13 @@ from muse_graph.frontend._so3 import (
 )
 from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
-from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_position
+from muse_graph.frontend.fusion import (
+    consider_predict,
+    consider_update,
+    kf_predict,
+    kf_update,
+    kf_update_camera_position,
+)
 from muse_graph.frontend.leg_odometry import fuse_legs
 from muse_graph.frontend.rolling import rolling_velocity
 from muse_graph.frontend.slip import debounce_step, foot_chi2_horizontal, foot_speed_horizontal
@@ -68,6 +74,8 @@ class FilterParams(NamedTuple):
     cam_vel_var: float  # camera velocity variance per axis, m²/s²
     cam_pos_var: float  # camera position white-noise variance per axis, m²
     leg_drift_q: float  # position random walk per squared speed (legs' slow error), s
+    tilt_offset_var: float  # attitude error a: the IMU's unobservable tilt, rad² per base axis
+    yaw_drift_q: float  # attitude error a: gyro-only heading random walk, rad²/s
     p0_pos: float  # initial position variance, m²
     p0_vel: float  # initial velocity variance, m²/s²
     gap_s: float  # a step longer than this is an IMU gap, s
@@ -186,6 +194,10 @@ class Fusion(NamedTuple):
     (3, 3) drift and white-noise covariance of a camera position; cam_vel_cov: (3, 3); u_prev:
     (3,) world acceleration input at the previous step; a_w: (3,) world acceleration of the
     KF velocity over the last step (aiding), m/s²; v_prev: (3,) velocity after the last step.
+    D, Ca, Paa: the attitude error a = [δ_x, δ_y, ψ] (base tilt offset, world yaw error, rad)
+    that the KF does not model: D (6, 6) cov of the state error it causes, Ca (6, 3) that
+    error's covariance with a, Paa (3, 3) cov(a); the reported covariance is P + D (§7.6).
+    K: (6, 3) scratch for the gain.
     """
 
     x: F64
@@ -197,6 +209,10 @@ class Fusion(NamedTuple):
     u_prev: F64
     a_w: F64
     v_prev: F64
+    D: F64
+    Ca: F64
+    Paa: F64
+    K: F64
 
 
 class Legs(NamedTuple):
@@ -325,7 +341,7 @@ def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
     samples at both ends and no gap, else (k ≥ 1) an unknown acceleration of density
     ``gap_acc_std``; plus the position random walk ``leg_drift_q`` |v|² of the legs' slow
     error. x, P, C: as in :class:`Fusion`, updated in place; u_prev: (3,) u of the previous
-    step. Returns u."""
+    step. Returns u. The attitude-error part is :func:`attitude_error_predict`."""
     u = mv3(R_hat, f_b[k]) + g_w
     if with_imu:
         kf_predict(x, P, u_prev, u, dt[k], par.acc_density, C)
@@ -342,15 +358,25 @@ def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
 
 
 @njit(cache=True, inline="always")
+def attitude_error_predict(par, h, gyro_yaw, D, Ca, Paa):
+    """The attitude error's covariance part over a step of h s (D, Ca, Paa as in
+    :class:`Fusion`, in place): carried by Φ, and with gyro_yaw (no camera heading) the yaw
+    error walks with density ``yaw_drift_q``."""
+    consider_predict(D, Ca, h)
+    if gyro_yaw:
+        Paa[2, 2] += par.yaw_drift_q * h
+
+
+@njit(cache=True, inline="always")
 def legs_step(
     par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
     counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
 ):  # fmt: skip
-    """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
-    update; writes ``slip`` (N, L), ``leg_v`` (N, 3), ``leg_cov`` (N, 3, 3) and returns the
-    number of legs used. v_pre ... cov_legs: as in :class:`SensorInputs` (w_feet, radius: its
-    w_feet, foot_radius); counters ... v_legs:
-    the debouncers and scratch, as in :class:`Legs`; x, P, C: as in :class:`Fusion`.
+    """Leg odometry of step k with the slip test on the predicted velocity (the KF update is
+    :func:`leg_update`); writes ``slip`` (N, L), ``leg_v`` (N, 3), ``leg_cov`` (N, 3, 3) and
+    returns the number of legs used. v_pre ... cov_legs: as in :class:`SensorInputs` (w_feet,
+    radius: its w_feet, foot_radius); counters ... v_legs: the debouncers and scratch, as in
+    :class:`Legs`; x, P, C: as in :class:`Fusion`.
 
     Drop mode: a leg whose foot speed is above v_slip but not yet debounced is a suspect:
     flagged only after n_debounce samples, but left out of the average already when clean legs
@@ -412,24 +438,39 @@ def legs_step(
     cov_b *= gain
     leg_v[k] = v_b
     leg_cov[k] = cov_b
-    if n_s > 0:
-        if k == 0:
-            x[3:6] = mv3(R_hat, v_b)
-        else:
-            kf_update(x, P, mv3(R_hat, v_b), mmt3(mm3(R_hat, cov_b), R_hat), 3, C)
     return n_s
+
+
+@njit(cache=True, inline="always")
+def leg_update(par, k, v_b, cov_b, R_hat, x, P, C, D, Ca, Paa, K):
+    """KF velocity update z1 = R̂ v_b with the fused leg velocity v_b (3,) in base and its
+    covariance cov_b (3, 3) (at step 0 it sets the velocity). z1 is also off by the attitude
+    error a, which the gain does not model but the reported covariance does: the tilt offset δ
+    rotates v_b in the base, R̂ (δ × v_b) = −R̂ S(v_b) δ, and the yaw error ψ turns z1 about
+    world z, ψ e_z × z1 (docs/frontend.md §7.6). x ... K: as in :class:`Fusion`, in place."""
+    z = mv3(R_hat, v_b)
+    if k == 0:
+        x[3:6] = z
+        return
+    kf_update(x, P, z, mmt3(mm3(R_hat, cov_b), R_hat), 3, C, K)
+    Ha = np.zeros((3, 3))  # columns: δ_x, δ_y (−R̂ S(v_b) e_x, e_y), ψ (e_z × z1)
+    for i in range(3):
+        Ha[i, 0] = R_hat[i, 2] * v_b[1] - R_hat[i, 1] * v_b[2]
+        Ha[i, 1] = R_hat[i, 0] * v_b[2] - R_hat[i, 2] * v_b[0]
+    Ha[0, 2], Ha[1, 2] = -z[1], z[0]
+    consider_update(D, Ca, K, 3, Ha, Paa)
 
 
 @njit(cache=True, inline="always")
 def camera_step(
     par, k, cam_R, cam_p, cam_v, drift, R_hat, x, P, C, Pee, cam_pos_cov, cam_vel_cov,
-    step, R_wo, p_wo, m_n,
+    step, R_wo, p_wo, m_n, D, Ca, Paa, K,
 ):  # fmt: skip
     """Camera velocity and position updates of a step k with a camera sample; the odometry
     frame o is anchored to the filter's pose at the first camera step.
 
-    cam_R ... drift: as in :class:`CameraInputs`; x ... cam_vel_cov: as in :class:`Fusion`;
-    step ... m_n: as in :class:`Anchor`, updated in place.
+    cam_R ... drift: as in :class:`CameraInputs`; x ... cam_vel_cov and D ... K: as in
+    :class:`Fusion`; step ... m_n: as in :class:`Anchor`, updated in place.
     """
     if step[0] < 0:
         step[0] = k
@@ -438,14 +479,17 @@ def camera_step(
         x_o = np.zeros(3)
         x_o[0] = 1.0
         m_n[:] = mv3(R_wo, x_o)
+    zero3 = np.zeros((3, 3))  # the camera does not see the attitude error
     if par.use_cam_vel:
-        kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C)
+        kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C, K)
+        consider_update(D, Ca, K, 3, zero3, Paa)
     if par.use_cam_pos and step[0] < k:
         for i in range(3):
             cam_pos_cov[i, i] = par.cam_pos_var
             Pee[i, i] = drift[k, i]
         z = mv3(R_wo, cam_p[k]) + p_wo
-        kf_update_camera_position(x, P, C, Pee, z, cam_pos_cov)
+        kf_update_camera_position(x, P, C, Pee, z, cam_pos_cov, K)
+        consider_update(D, Ca, K, 0, zero3, Paa)
 
 
 @njit(cache=True)
@@ -460,9 +504,13 @@ def _initial_state(par, sens, g_w):
     for i in range(3):
         P[i, i] = par.p0_pos
         P[3 + i, 3 + i] = par.p0_vel
+    Paa = np.zeros((3, 3))  # the tilt offset is there from the start, the yaw error is not
+    Paa[0, 0] = par.tilt_offset_var
+    Paa[1, 1] = par.tilt_offset_var
     kf = Fusion(
         np.zeros(6), P, np.zeros((6, 3)), np.zeros((3, 3)), np.zeros((3, 3)),
         par.cam_vel_var * np.eye(3), mv3(R_bar, sens.f_b[0]) + g_w, np.zeros(3), np.zeros(3),
+        np.zeros((6, 6)), np.zeros((6, 3)), Paa, np.zeros((6, 3)),
     )  # fmt: skip
     n_legs = sens.contact.shape[1]
     legs = Legs(
@@ -503,7 +551,7 @@ def run_filter(par, sens, cam, out):
     cam_ok, cam_R, cam_p, cam_v, drift = cam.ok, cam.R, cam.p, cam.v, cam.pos_drift_var
     mag_b, mag_ok = cam.mag_b, cam.mag_ok
     R_bar, q_bar, b_bar, q_hat, b_hat, P_att = att
-    x, P, C, Pee, cam_pos_cov, cam_vel_cov, u_prev, a_w, v_prev = kf
+    x, P, C, Pee, cam_pos_cov, cam_vel_cov, u_prev, a_w, v_prev, D, Ca, Paa, K_s = kf
     counters, kin_slip, use, v_legs = legs
     anchor, R_wo, p_wo, m_n = anc
     out_p, out_q, out_v, out_b, out_cov_p, out_cov_v, out_cov_att = (
@@ -518,8 +566,8 @@ def run_filter(par, sens, cam, out):
         # The step has IMU samples at both ends and no gap between them.
         with_imu = k > 0 and imu_ok[k] and imu_ok[k - 1] and dt[k] <= par.gap_s
         reset = False
+        cam_mag = anchor[0] >= 0 and mag_ok[k]
         if k > 0:
-            cam_mag = anchor[0] >= 0 and mag_ok[k]
             m_b = mag_b[k] if cam_mag else mtv3(R_bar, m_n)  # self-reference without camera
             f_att = f_b[k]
             if par.aid_mode == AID_LEG_OBSERVER:
@@ -533,16 +581,20 @@ def run_filter(par, sens, cam, out):
             )  # fmt: skip
         R_hat = quat_to_rot(q_hat)
         u_prev = predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev)
+        if k > 0:
+            attitude_error_predict(par, dt[k], not cam_mag, D, Ca, Paa)
         n_s = legs_step(
             par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
             counters, kin_slip, use, v_legs, x, P, C, slip, leg_v, leg_cov,
         )  # fmt: skip
+        if n_s > 0:
+            leg_update(par, k, leg_v[k], leg_cov[k], R_hat, x, P, C, D, Ca, Paa, K_s)
         if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
             observer_correct(par, dt[k], leg_v[k], obs_v, obs_g, obs_ok)
         if cam_ok[k]:
             camera_step(
                 par, k, cam_R, cam_p, cam_v, drift, R_hat, x, P, C, Pee, cam_pos_cov,
-                cam_vel_cov, anchor, R_wo, p_wo, m_n,
+                cam_vel_cov, anchor, R_wo, p_wo, m_n, D, Ca, Paa, K_s,
             )  # fmt: skip
         # gravity_reference kf_acceleration only: the velocity-corrected KF's acceleration makes
         # the gravity reference of the next attitude step a world specific force. Without a
@@ -567,8 +619,8 @@ def run_filter(par, sens, cam, out):
         out_v[k] = x[3:6]
         out_q[k] = q_hat
         out_b[k] = b_hat
-        out_cov_p[k] = P[0:3, 0:3]
-        out_cov_v[k] = P[3:6, 3:6]
+        out_cov_p[k] = P[0:3, 0:3] + D[0:3, 0:3]
+        out_cov_v[k] = P[3:6, 3:6] + D[3:6, 3:6]
         out_cov_att[k] = P_att[0:3, 0:3]
         out_nlo_q[k] = q_bar
         out_nlo_b[k] = b_bar

@@ -110,6 +110,8 @@ def kernel_params(
         cam_vel_var=float(cfg.sensors.camera.velocity_std**2),
         cam_pos_var=float(fu.camera_position_std**2),
         leg_drift_q=float(2.0 * fu.leg_drift_time_s * fu.leg_drift_std**2),
+        tilt_offset_var=float(fu.tilt_offset_std**2),
+        yaw_drift_q=float(fu.yaw_drift_density**2),
         p0_pos=float(fu.p0_position),
         p0_vel=float(fu.p0_velocity),
         gap_s=float(cfg.imu_gap_s),

@@ -7,7 +7,13 @@ import pytest
 
 from muse_graph.errors import RecordingError
 from muse_graph.frontend.contact import hysteresis
-from muse_graph.frontend.fusion import kf_predict, kf_update, kf_update_camera_position
+from muse_graph.frontend.fusion import (
+    consider_predict,
+    consider_update,
+    kf_predict,
+    kf_update,
+    kf_update_camera_position,
+)
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
     fuse_legs,
@@ -83,6 +89,43 @@ def test_camera_position_consider_update_is_the_augmented_kf_without_drift_updat
     assert np.allclose(P, Pa_ref[:6, :6], atol=1e-12), "cov(x) differs from the augmented KF's"
     assert np.allclose(C, Pa_ref[:6, 6:], atol=1e-12), "cov(x, e) differs from the augmented KF's"
     assert np.allclose(Pee, Pa[6:, 6:]), "the consider state's covariance must not change"
+
+
+def test_attitude_error_covariance_is_that_of_the_filter_run_on_the_true_errors() -> None:
+    """P + D is the error covariance of the filter's own (attitude-blind) gain when each velocity
+    measurement is also off by Ha a: propagate the joint covariance of the error [e_x; a]
+    (9, 9) through e_x ← Φ e_x, e_x ← (I − K H) e_x − K (Ha a + w) independently and compare."""
+    rng = np.random.default_rng(5)
+    dt, sa = 0.004, 0.03
+    Paa = np.diag([0.01, 0.02, 0.03])
+    J = np.zeros((9, 9))  # joint covariance of [e_x, a]; e_x starts uncorrelated with a
+    J[:6, :6] = np.eye(6) * 1e-3
+    J[6:, 6:] = Paa
+    x, P, C = np.zeros(6), np.eye(6) * 1e-3, np.zeros((6, 3))
+    D, Ca, K = np.zeros((6, 6)), np.zeros((6, 3)), np.zeros((6, 3))
+    Phi = np.eye(6)
+    Phi[:3, 3:] = np.eye(3) * dt
+    Qa = np.zeros((9, 9))  # white acceleration on e_x only
+    Qa[:6, :6] = sa**2 * np.kron(np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]]), np.eye(3))
+    Rz = np.eye(3) * 0.01
+    H = np.hstack([np.zeros((3, 3)), np.eye(3)])
+    for _ in range(50):
+        kf_predict(x, P, np.zeros(3), np.zeros(3), dt, sa, C)
+        consider_predict(D, Ca, dt)
+        F = np.eye(9)
+        F[:6, :6] = Phi
+        J = F @ J @ F.T + Qa
+        Ha = rng.normal(size=(3, 3)) * 0.5
+        kf_update(x, P, rng.normal(size=3), Rz, 3, C, K)
+        consider_update(D, Ca, K, 3, Ha, Paa)
+        T = np.eye(9)
+        T[:6, :6] -= K @ H
+        T[:6, 6:] = -K @ Ha
+        J = T @ J @ T.T
+        J[:6, :6] += K @ Rz @ K.T
+    assert np.allclose(P + D, J[:6, :6], rtol=1e-9, atol=1e-15), "P + D is not cov(e_x)"
+    assert np.allclose(Ca, J[:6, 6:], rtol=1e-9, atol=1e-15), "Ca is not cov(e_x, a)"
+    assert np.trace(D) > 0.01 * np.trace(P), "the attitude error left no mark: the test is weak"
 
 
 def test_repeated_camera_positions_sharing_one_drift_are_not_averaged_away() -> None:
