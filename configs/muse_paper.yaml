@@ -18,4 +18,6 @@ frontend:
     camera_position_drift: 0.0  # R3 white, as in the paper; default 0.01 m/m (consider state)
     camera_climb_drift: 0.0  # default 0.05 m/m
     leg_drift_std: 0.0  # default 0.005: the legs' slow error as position process noise
+    tilt_offset_std: 0.0  # default 0.01 rad: the attitude error in the reported covariance
+    yaw_drift_density: 0.0  # default 0.006 rad/√s
 estimators: [camera, filter]

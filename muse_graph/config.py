@@ -769,13 +769,15 @@ class FusionConfig(StrictModel):
         "docs/frontend.md §7.6); 0: not modelled",
     )
     yaw_drift_density: float = Field(
-        0.01,
+        0.006,
         ge=0,
         description="random walk of the heading error while the yaw is gyro-only (camera off "
         "or stale), rad/√s: the gyro's scale, cross-axis and bias errors left after the rest "
-        "calibration. It turns the leg velocity about world z. 0.01: the RMS heading error of "
-        "10 dev-seed 30-s flat trots, camera off, nominal realism, 3.4° at 30 s (BENCHMARKS.md "
-        "issue 17); 0: not modelled",
+        "calibration. It turns the leg velocity about world z, and enters the reported "
+        "covariance like tilt_offset_std. 0.006: first-pose position NEES of dev-seed flat "
+        "trots, camera off, nominal realism, 2.2 at 30 s (seeds 0-9) and 1.7 at 20 s (seeds "
+        "0-4); 0.01: 1.4, 1.3; 0: 8.7, 5.4 (heading error at 30 s: median 2.0°, up to 7.7°; "
+        "BENCHMARKS.md issue 17); 0: not modelled",
     )
     p0_position: float = Field(1e-6, gt=0, description="initial position variance, m²")
     p0_velocity: float = Field(0.01, gt=0, description="initial velocity variance, m²/s²")

@@ -95,22 +95,25 @@ def test_xkf_at_least_as_accurate_as_nlo_after_convergence(sim, robot) -> None:
     assert max(diffs) <= 0.02, f"XKF tilt RMS clearly above the NLO's on a seed: {text}"
 
 
-def test_log_starting_mid_trot(sim, robot) -> None:
-    # No initial rest: the trot starts at t = 0 and reaches its speed within 0.2 s.
-    # realism "model" (issue 16): under nominal realism this recording gives a tilt RMS of
-    # 1.91° after 2 s and 2.50° at the start, above both bounds; making it hold is issue 17's
-    # job, BENCHMARKS.md gives the figure
-    rec = sim("flat_trot", duration=12.0, seed=3, stand_time=0.0, ramp_time=0.2, realism="model")
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_log_starting_mid_trot(sim, robot, seed) -> None:
+    # No initial rest: the trot starts at t = 0 and reaches its speed within 0.2 s. Nominal
+    # realism. Dev seed 3, the earlier choice, cannot pass at nominal with any start: its
+    # accelerometer's offset (misalignment, bias, IMU extrinsic) is 2.5° of tilt against the
+    # truth, which no attitude filter observes; with a 2-s rest its tilt RMS is 2.06°, moving
+    # 1.93° (BENCHMARKS.md, issue 17). Seeds 0-9 but 3: 0.24-1.10° moving, 0.30-1.15° at rest.
+    rec = sim("flat_trot", duration=12.0, seed=seed, stand_time=0.0, ramp_time=0.2)
     res = FilterPipeline(robot, FrontendConfig(camera=False)).run(rec)
     assert any("starts in motion" in w for w in res.warnings), (
-        f"no warning about the moving start in {res.warnings}"
+        f"seed {seed}: no warning about the moving start in {res.warnings}"
     )
     gt = rec.groundtruth
     idx = np.clip(np.searchsorted(gt.t_ns, res.t_ns), 0, len(gt.t_ns) - 1)
     ts = (res.t_ns - res.t_ns[0]) * 1e-9
     e = tilt_deg(res.quat, gt.quat[idx])
-    assert rms(e[ts >= 2.0]) < 1.5, f"tilt RMS {rms(e[ts >= 2.0]):.2f}° after 2 s >= 1.5°"
-    assert e[0] < 2.0, f"initial tilt error {e[0]:.2f}° of a moving start >= 2°"
+    late = rms(e[ts >= 2.0])
+    assert late < 1.5, f"seed {seed}: tilt RMS {late:.2f}° after 2 s >= 1.5°"
+    assert e[0] < 2.0, f"seed {seed}: initial tilt error {e[0]:.2f}° of a moving start >= 2°"
 
 
 def test_reset_warning_counts_episodes() -> None:

@@ -12,7 +12,7 @@ import numpy as np
 
 from muse_graph.config import EvaluationConfig, FrontendConfig
 from muse_graph.frontend import FilterPipeline
-from muse_graph.metrics import Trajectory
+from muse_graph.metrics import Trajectory, ate, nees_values
 from muse_graph.robot import load_robot
 from muse_graph.run.evaluation import score
 
@@ -32,3 +32,25 @@ def test_position_nees_of_a_trot_is_consistent(sim) -> None:
     med = float(np.median(nees))
     # [0.5, 2] x 3 dof: the consistency band for the median
     assert 1.5 <= med <= 6.0, f"position NEES median {med:.2f} outside [1.5, 6]: {nees}"
+
+
+def test_position_nees_grows_with_the_error_camera_off(sim) -> None:
+    # Camera off, the same recordings. The position error grows with the distance walked
+    # through the attitude error (the IMU's tilt offset, the gyro-only heading), which the
+    # velocity updates cannot average away; the covariance must grow with it. Without the
+    # attitude-error part (fusion.tilt_offset_std and yaw_drift_density 0) the NEES over the
+    # last third was 5.6, 14.1, 10.8 on seeds 0-2; with it 1.4, 3.4, 5.7.
+    robot = load_robot("aliengo")
+    nees = []
+    for seed in (0, 1, 2):
+        rec = sim("flat_trot", duration=20.0, seed=seed)
+        est = FilterPipeline(robot, FrontendConfig(camera=False)).run(rec).to_trajectory()
+        a = ate(Trajectory.from_groundtruth(rec), est, align="origin", max_diff=0.01)
+        assert a.est.covariances is not None, f"seed {seed}: no covariances"
+        t = (a.ref.t_ns - a.ref.t_ns[0]) * 1e-9
+        late = t >= 2.0 * t[-1] / 3.0
+        e = (a.ref.positions - a.est.positions)[late]
+        vals = nees_values(e, a.est.covariances[late, :3, :3])
+        nees.append(float(vals.mean()))
+    med = float(np.median(nees))
+    assert 1.5 <= med <= 6.0, f"camera-off position NEES (last third) median {med:.2f}: {nees}"

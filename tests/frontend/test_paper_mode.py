@@ -29,6 +29,9 @@ def test_paper_config_sets_the_paper_options() -> None:
     assert cfg.fusion.camera_position_drift == 0 and cfg.fusion.camera_climb_drift == 0, (
         "paper R3 is white: no consider drift"
     )
+    assert cfg.fusion.tilt_offset_std == 0 and cfg.fusion.yaw_drift_density == 0, (
+        "paper KF covariance: white leg-velocity errors, no attitude-error part"
+    )
     assert cfg.camera and cfg.fusion.camera_velocity and cfg.fusion.camera_position, (
         "paper KF: z = [leg velocity, camera velocity, camera position]"
     )
