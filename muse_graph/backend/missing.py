@@ -133,20 +133,26 @@ def preintegrate_filled(
     i1: int,
     bias: gtsam.imuBias.ConstantBias,
     fill: ImuFill,
+    white: tuple[float, float] | None = None,
 ) -> gtsam.PreintegratedCombinedMeasurements:
     """Preintegrate samples i0 .. i1−1 (as :func:`~muse_graph.backend.imu.preintegrate`), the
-    missing intervals on their filled substeps with their extra noise. A preintegration with a
-    missing interval gets its own copy of ``params`` (the noise is changed on it meanwhile)."""
-    if not fill.missing[i0:i1].any():
+    missing intervals on their filled substeps with their extra noise. ``white``: the white
+    noise densities (acc m/s²/√Hz, gyro rad/s/√Hz) of this stretch instead of ``params``'
+    (:mod:`~muse_graph.backend.motion_noise`). A preintegration with a missing interval or its
+    own ``white`` gets its own copy of ``params`` (the noise is changed on it)."""
+    eye = np.eye(3)
+    if not fill.missing[i0:i1].any() and white is None:
         p = params
     else:
         p = gtsam.PreintegrationCombinedParams(params.n_gravity)
         p.deserialize(params.serialize())
+        if white is not None:
+            p.setAccelerometerCovariance(white[0] ** 2 * eye)
+            p.setGyroscopeCovariance(white[1] ** 2 * eye)
     # copies: the getters return views of the matrices that the setters overwrite
     acc_cov = np.array(p.getAccelerometerCovariance())
     gyro_cov = np.array(p.getGyroscopeCovariance())
     pim = gtsam.PreintegratedCombinedMeasurements(p, bias)
-    eye = np.eye(3)
     for j in range(i0, i1):
         acc, gyro, dt = fill.substeps(imu, j)
         if fill.missing[j]:

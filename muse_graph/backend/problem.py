@@ -46,6 +46,7 @@ from muse_graph.backend.missing import (
     preintegrate_filled,
     without_joint_gaps,
 )
+from muse_graph.backend.motion_noise import motion_densities
 from muse_graph.backend.rest import rest_gyro_bias
 from muse_graph.backend.state import insert_state
 from muse_graph.config import BackendConfig
@@ -198,7 +199,8 @@ class _Inputs:
     """What the step builders read. imu: in the base frame; kf (K,) IMU indices of the
     keyframes, kf_t (K,) their times, ns; bridged: {first: last IMU index} of each bridged gap
     span (:func:`~muse_graph.backend.keyframes.gap_spans`); fill: the IMU's missing samples;
-    T_b_c (4, 4);
+    T_b_c (4, 4); white: (K−1, 2) white-noise densities of each IMU factor
+    (:mod:`~muse_graph.backend.motion_noise`; None: the params' own);
     track: the front end's track at its own rate; at_imu, at_kf: the same at the IMU stamps and
     at the keyframes (nearest sample, resampled once here)."""
 
@@ -216,6 +218,7 @@ class _Inputs:
     at_kf: FrontendTrack | None
     calib: TrackCalibration | None = None
     noise_source: str = "sensors"
+    white: F64 | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -261,6 +264,9 @@ def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> 
     bridged = dict(gap_spans(imu.t_ns, cfg.imu.gap_s, min_ns))
     at_kf = None if at_imu is None else at_imu.rows(kf)
     fill = imu_fill(imu, cfg.imu.missing_acc_std, cfg.imu.missing_gyro_std)
+    white = None
+    if cfg.imu.motion_noise:
+        white = motion_densities(imu, kf, noise["acc_noise_density"], noise["gyro_noise_density"])
     return _Inputs(
         cfg,
         imu,
@@ -276,6 +282,7 @@ def _inputs(rec: Recording, cfg: BackendConfig, track: FrontendTrack | None) -> 
         at_kf,
         calib,
         source,
+        white,
     )
 
 
@@ -397,7 +404,8 @@ def _motion(
             + ("the legs' displacement" if legs_gap is not None else "constant velocity")
         )
         return bridge_gap(g, k, prev, dt, inp.noise, legs_gap, turn), None
-    pim = preintegrate_filled(inp.params, inp.imu, i0, i1, bias, inp.fill)
+    white = None if inp.white is None else (float(inp.white[k - 1, 0]), float(inp.white[k - 1, 1]))
+    pim = preintegrate_filled(inp.params, inp.imu, i0, i1, bias, inp.fill, white)
     g.push_back(gtsam.CombinedImuFactor(X(k - 1), V(k - 1), X(k), V(k), B(k - 1), B(k), pim))
     return pim.predict(prev, bias), pim
 
