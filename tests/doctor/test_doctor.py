@@ -140,8 +140,10 @@ def test_the_slip_gate_false_alarm_rate_at_rest(trot: Recording) -> None:
     # debouncing, stay under 1 % of the rest's stance samples.
     status, detail = _row(_doctor(trot), "slip gate at rest")
     assert status == "pass" and "chi2 gate" in detail and "FL 0.0 %" in detail, detail
-    # A chi2 gate with no model error and a 30 % false-alarm rate flags the rest's noise.
+    # A chi2 gate with no model error, a 30 % false-alarm rate and no debounce flags the rest's
+    # noise.
     loose = {"false_alarm": 0.3, "false_alarm_leave": 0.5, "gate_model_std": 0.0}
+    loose |= {"n_debounce": 1, "debounce_s": 0.0, "report_s": 0.0}
     rep = _doctor(trot, config_from_dict({"frontend": {"slip": loose}}))
     status, detail = _row(rep, "slip gate at rest")
     assert status in ("warn", "fail"), f"a 30 % false-alarm gate passed at rest: {detail}"
