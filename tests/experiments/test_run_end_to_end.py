@@ -44,8 +44,9 @@ def _cfg(**extra: Any) -> Any:
 @pytest.fixture(scope="module")
 def run(sim: Callable[..., Any], tmp_path_factory: pytest.TempPathFactory) -> RunResult:
     # realism "model" (issue 16): under nominal realism fixed_lag's attitude RMSE is 6.0 deg on
-    # this recording since the timing merge 0700180 (IMU stalls up to backend.imu.gap_s 0.2 s
-    # filled by interpolation; 1.95 deg before it, 3.1 deg with gap_s 0.05): BENCHMARKS.md
+    # this recording (raw tilt 3.8 deg, before the timing merge too): touchdown vibration makes
+    # the rest's IMU noise overconfident and the fixed-lag marginals freeze it; 1.2 deg with
+    # the opt-in backend.imu.motion_noise (BENCHMARKS.md issue 19, timing19)
     rec = sim("flat_trot", duration=10.0, realism="model")
     out = tmp_path_factory.mktemp("e2e") / "run"
     return run_experiment(_cfg(), out=out, recording=rec, quiet=True)
