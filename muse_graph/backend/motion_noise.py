@@ -32,16 +32,18 @@ EVEN_TOL = 0.2  # a sample's two intervals within this fraction of the median pe
 
 def _second_difference_energy(imu: BaseImu) -> tuple[F64, F64, F64]:
     """Per sample (N,): ‖x[n+1] − 2x[n] + x[n−1]‖² / 3 of acc and gyro (the per-axis mean
-    square), and 1 where both intervals around sample n are even (0 elsewhere, also at the
-    ends); (m/s²)² and (rad/s)²."""
+    square), and 1 where the two intervals around sample n and the one on either side of them
+    are even (0 elsewhere, also at the ends); (m/s²)² and (rad/s)². The outer two keep out the
+    first regular sample after a burst, whose late-stamped neighbour holds an older value (the
+    real iCub log: its density read 10x the rest's in the stretch of stalls)."""
     n = imu.t_ns.size
     ea, eg, ok = np.zeros(n), np.zeros(n), np.zeros(n)
     if n < 3:
         return ea, eg, ok
     d = np.diff(imu.t_ns).astype(np.float64)
     med = float(np.median(d))
-    even = np.abs(d - med) <= EVEN_TOL * med
-    good = even[:-1] & even[1:]
+    even = np.concatenate([[False], np.abs(d - med) <= EVEN_TOL * med, [False]])
+    good = even[:-3] & even[1:-2] & even[2:-1] & even[3:]  # d[n-2], d[n-1], d[n], d[n+1]
     d2a = imu.acc[2:] - 2 * imu.acc[1:-1] + imu.acc[:-2]
     d2g = imu.gyro[2:] - 2 * imu.gyro[1:-1] + imu.gyro[:-2]
     ea[1:-1] = np.where(good, np.mean(d2a**2, axis=1), 0.0)
