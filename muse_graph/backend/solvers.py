@@ -108,9 +108,9 @@ def hold_linearization_point(
 
 
 def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Params:
-    """iSAM2 parameters; the fixed-lag smoother's have its own factorization and relinearize
-    skip, and keep GTSAM's default wildfire threshold (1e-3), since its states are read as they
-    leave the window."""
+    """iSAM2 parameters; the fixed-lag smoother's have its own factorization, relinearize
+    skip and threshold, and keep GTSAM's default wildfire threshold (1e-3), since its states
+    are read as they leave the window."""
     p = gtsam.ISAM2Params()
     p.setRelinearizeThreshold(cfg.isam2.relinearize_threshold)
     pos = cfg.isam2.relinearize_threshold_position
@@ -119,6 +119,8 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
     p.relinearizeSkip = cfg.isam2.relinearize_skip
     if fixed_lag:
         p.relinearizeSkip = cfg.fixed_lag_relinearize_skip
+        if cfg.fixed_lag_relinearize_threshold is not None:
+            p.setRelinearizeThreshold(cfg.fixed_lag_relinearize_threshold)
         p.setFactorization(cfg.fixed_lag_factorization.upper())
     else:
         p.setFactorization(cfg.isam2.factorization.upper())
