@@ -1103,15 +1103,16 @@ class BackendConfig(_SensorsHolder):
         "with iSAM2's skip of 10 stale points let the weak absolute yaw and position wander "
         "(BENCHMARKS.md §D.8)",
     )
-    fixed_lag_relinearize_threshold: float | None = Field(
+    fixed_lag_relinearize_threshold_pose: float | None = Field(
         0.1,
         gt=0,
-        description="the fixed-lag smoother relinearizes a variable only when its delta exceeds "
-        "this (null: isam2.relinearize_threshold): a marginal keeps the Jacobians of the point "
-        "its keyframe left the window at, so relinearizing the variables it ties (at 1e-3, "
-        "nearly every update) makes the window's information inconsistent and tilt and acc "
-        "bias walk off together (flat_trot 10 s nominal, dev seeds 0-2: attitude 6.0, 13.8, "
-        "14.0 deg -> 0.5, 4.2, 4.9; BENCHMARKS.md issue 19)",
+        description="the fixed-lag smoother relinearizes a pose (and a camera anchor or "
+        "foothold) only when a component of its delta exceeds this, rad or m; velocities and "
+        "biases keep isam2.relinearize_threshold (null: that for all). A marginal keeps the "
+        "Jacobians of the point its keyframe left the window at; relinearizing the rotations "
+        "it ties (at 1e-3, nearly every update) makes the window's information inconsistent, "
+        "and tilt and acc bias walk off together (flat_trot 10 s nominal, dev seeds 0-4: "
+        "fixed_lag attitude 6.0-15.9 deg -> 0.4-6.5; BENCHMARKS.md issue 19)",
     )
     batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
     covariances: bool = Field(True, description="compute keyframe marginal covariances")

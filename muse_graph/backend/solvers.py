@@ -119,8 +119,11 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
     p.relinearizeSkip = cfg.isam2.relinearize_skip
     if fixed_lag:
         p.relinearizeSkip = cfg.fixed_lag_relinearize_skip
-        if cfg.fixed_lag_relinearize_threshold is not None:
-            p.setRelinearizeThreshold(cfg.fixed_lag_relinearize_threshold)
+        pose = cfg.fixed_lag_relinearize_threshold_pose
+        if pose is not None:
+            p.setRelinearizeThreshold(
+                _fixed_lag_threshold_map(cfg.isam2.relinearize_threshold, pose)
+            )
         p.setFactorization(cfg.fixed_lag_factorization.upper())
     else:
         p.setFactorization(cfg.isam2.factorization.upper())
@@ -143,6 +146,27 @@ def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
     pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
     vecs = (("x", pose), ("o", pose), ("f", np.full(3, pos)), ("v", np.full(3, thr)))
     for c, vec in (*vecs, ("b", np.full(6, thr))):
+        m.insert((c, vec))
+    return m
+
+
+def _fixed_lag_threshold_map(thr: float, pose: float) -> gtsam.ISAM2ThresholdMap:
+    """The fixed-lag smoother's relinearization thresholds: ``pose`` on every component of
+    poses X and camera anchors O (rad, m) and of footholds F (m), ``thr`` on velocities and
+    biases.
+
+    A keyframe leaving the window becomes a linear marginal on its neighbours at their
+    linearization point then. Relinearizing those neighbours' rotations later pairs the
+    marginal's Jacobians with the new ones of the factors it shares them with: inconsistent
+    information, in which tilt and accelerometer bias (one combination is all that gravity
+    and the legs observe between turns) drift together. The front end's initial poses are
+    within a few degrees and centimetres, so the linear model holds without relinearizing
+    them; velocities and biases, which bridged gaps start from constant velocity, still
+    relinearize (the real iCub log: 4.05 mm with all at thr, 4.22 with all at ``pose``,
+    4.00 with this)."""
+    m = gtsam.ISAM2ThresholdMap()
+    vecs = (("x", np.full(6, pose)), ("o", np.full(6, pose)), ("f", np.full(3, pose)))
+    for c, vec in (*vecs, ("v", np.full(3, thr)), ("b", np.full(6, thr))):
         m.insert((c, vec))
     return m
 

@@ -43,7 +43,7 @@ def _cfg(**extra: Any) -> Any:
 
 @pytest.fixture(scope="module")
 def run(sim: Callable[..., Any], tmp_path_factory: pytest.TempPathFactory) -> RunResult:
-    # realism nominal (the default). Before backend.fixed_lag_relinearize_threshold the
+    # realism nominal (the default). Before backend.fixed_lag_relinearize_threshold_pose the
     # fixed-lag smoother's attitude RMSE was 6.0 deg here (raw tilt 3.8 deg), which pinned this
     # run to realism "model": BENCHMARKS.md issue 19 (timing19)
     rec = sim("flat_trot", duration=10.0)
@@ -88,7 +88,7 @@ def test_estimates_are_physically_plausible(run: RunResult) -> None:
         assert m[name]["ate_trans_rmse_m"] < 0.1, f"{name}: ATE above 10 cm on a 10 s trot"
         assert m[name]["ate_rot_rmse_deg"] < 3.0, f"{name}: attitude error above 3 deg"
         assert m[name]["vel_rmse_mps"] < 0.1, f"{name}: velocity error above 0.1 m/s"
-    # 0.49 deg measured (isam2 0.85); 6.0 with relinearization at 1e-3 in the window
+    # 0.38 deg measured (isam2 0.85); 6.0 with the poses relinearized at 1e-3 in the window
     assert m["fixed_lag"]["ate_rot_rmse_deg"] < 1.0, "fixed_lag attitude error above 1 deg"
     assert m["filter"]["nees_mean"] is not None, "the filter reports a position covariance"
     assert m["batch"]["nees_mean"] is not None, "batch NEES from keyframe marginals"
