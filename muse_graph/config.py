@@ -831,10 +831,10 @@ class BackendImuConfig(StrictModel):
         description="IMU white noise per keyframe interval measured on the log (second "
         "differences within 0.5 s, floored at the calibrated or sensors.imu density, "
         "muse_graph.backend.motion_noise): touchdown vibration makes a trotting IMU read ~4x "
-        "its rest noise. On: fixed_lag attitude on flat trot 10 s nominal seed 0 5.99 -> 1.18 "
-        "deg, isam2 and batch better on dev seeds 0-2; but the real iCub log reads 2x its rest "
-        "density and isam2 goes 4.01 -> 4.16 mm, batch 3.95 -> 4.28, so off by default "
-        "(BENCHMARKS.md issue 19)",
+        "its rest noise. On, flat_trot 10 s nominal dev seeds 0-4: isam2 better on 4 of 5 "
+        "(median 8.65 -> 8.74 mm), fixed_lag on 4 of 5 (median 12.2 -> 10.3 mm); the real iCub "
+        "log reads 2x its rest density and isam2 goes 4.01 -> 4.19 mm, batch 3.95 -> 4.36: off "
+        "by default (BENCHMARKS.md issue 19)",
     )
     missing_acc_std: float = Field(
         1.0,
