@@ -883,10 +883,10 @@ class BackendImuConfig(StrictModel):
         description="IMU white noise per keyframe interval measured on the log (second "
         "differences within 0.5 s, floored at the calibrated or sensors.imu density, "
         "muse_graph.backend.motion_noise): touchdown vibration makes a trotting IMU read ~4x "
-        "its rest noise. On: fixed_lag attitude on flat trot 10 s nominal seed 0 5.99 -> 1.18 "
-        "deg, isam2 and batch better on dev seeds 0-2; but the real iCub log reads 2x its rest "
-        "density and isam2 goes 4.01 -> 4.16 mm, batch 3.95 -> 4.28, so off by default "
-        "(BENCHMARKS.md issue 19)",
+        "its rest noise. On, flat_trot 10 s nominal dev seeds 0-4: isam2 better on 4 of 5 "
+        "(median 8.65 -> 8.74 mm), fixed_lag on 4 of 5 (median 12.2 -> 10.3 mm); the real iCub "
+        "log reads 2x its rest density and isam2 goes 4.01 -> 4.19 mm, batch 3.95 -> 4.36: off "
+        "by default (BENCHMARKS.md issue 19)",
     )
     missing_acc_std: float = Field(
         1.0,
@@ -1154,6 +1154,17 @@ class BackendConfig(_SensorsHolder):
         "a keyframe leaving the window is marginalized at its current linearization point, and "
         "with iSAM2's skip of 10 stale points let the weak absolute yaw and position wander "
         "(BENCHMARKS.md §D.8)",
+    )
+    fixed_lag_relinearize_threshold_pose: float | None = Field(
+        0.1,
+        gt=0,
+        description="the fixed-lag smoother relinearizes a pose (and a camera anchor or "
+        "foothold) only when a component of its delta exceeds this, rad or m; velocities and "
+        "biases keep isam2.relinearize_threshold (null: that for all). A marginal keeps the "
+        "Jacobians of the point its keyframe left the window at; relinearizing the rotations "
+        "it ties (at 1e-3, nearly every update) makes the window's information inconsistent, "
+        "and tilt and acc bias walk off together (flat_trot 10 s nominal, dev seeds 0-4: "
+        "fixed_lag attitude 6.0-15.9 deg -> 0.4-6.5; BENCHMARKS.md issue 19)",
     )
     batch_max_iterations: int = Field(100, ge=1, description="Levenberg-Marquardt iterations")
     covariances: bool = Field(True, description="compute keyframe marginal covariances")
