@@ -362,6 +362,8 @@ def attitude_error_predict(par, h, gyro_yaw, D, Ca, Paa):
     """The attitude error's covariance part over a step of h s (D, Ca, Paa as in
     :class:`Fusion`, in place): carried by Φ, and with gyro_yaw (no camera heading) the yaw
     error walks with density ``yaw_drift_q``."""
+    if par.tilt_offset_var <= 0.0 and par.yaw_drift_q <= 0.0:
+        return  # a = 0: D stays 0
     consider_predict(D, Ca, h)
     if gyro_yaw:
         Paa[2, 2] += par.yaw_drift_q * h
@@ -453,6 +455,8 @@ def leg_update(par, k, v_b, cov_b, R_hat, x, P, C, D, Ca, Paa, K):
         x[3:6] = z
         return
     kf_update(x, P, z, mmt3(mm3(R_hat, cov_b), R_hat), 3, C, K)
+    if par.tilt_offset_var <= 0.0 and par.yaw_drift_q <= 0.0:
+        return  # a = 0: D stays 0
     Ha = np.zeros((3, 3))  # columns: δ_x, δ_y (−R̂ S(v_b) e_x, e_y), ψ (e_z × z1)
     for i in range(3):
         Ha[i, 0] = R_hat[i, 2] * v_b[1] - R_hat[i, 1] * v_b[2]
@@ -480,16 +484,19 @@ def camera_step(
         x_o[0] = 1.0
         m_n[:] = mv3(R_wo, x_o)
     zero3 = np.zeros((3, 3))  # the camera does not see the attitude error
+    att_err = par.tilt_offset_var > 0.0 or par.yaw_drift_q > 0.0  # else D stays 0
     if par.use_cam_vel:
         kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C, K)
-        consider_update(D, Ca, K, 3, zero3, Paa)
+        if att_err:
+            consider_update(D, Ca, K, 3, zero3, Paa)
     if par.use_cam_pos and step[0] < k:
         for i in range(3):
             cam_pos_cov[i, i] = par.cam_pos_var
             Pee[i, i] = drift[k, i]
         z = mv3(R_wo, cam_p[k]) + p_wo
         kf_update_camera_position(x, P, C, Pee, z, cam_pos_cov, K)
-        consider_update(D, Ca, K, 0, zero3, Paa)
+        if att_err:
+            consider_update(D, Ca, K, 0, zero3, Paa)
 
 
 @njit(cache=True)
