@@ -10,6 +10,9 @@ samples are missing the kernel predicts with u = 0 and a larger density (an unkn
 The camera position's drift e is a consider (Schmidt) state: not estimated, but its covariance
 and cov([p, v], e) are carried (C, (6, 3)), so that its many samples sharing one drift are not
 averaged as if independent. With zero drift variance C stays 0 and this is the plain KF.
+The attitude error a, which the KF's gain does not model, enters only its reported covariance:
+``consider_predict`` and ``consider_update`` carry the covariance of the error it causes
+(docs/frontend.md §7.6).
 """
 
 from __future__ import annotations

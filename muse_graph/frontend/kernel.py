@@ -4,9 +4,10 @@ Everything that does not depend on the filter state is computed beforehand by th
 passed in as arrays at the filter's step rate (N steps, L legs), grouped in named tuples
 (:class:`FilterParams`, :class:`SensorInputs`, :class:`CameraInputs`, :class:`KernelOutputs`),
 which numba compiles to plain structs; the filter state is described by :class:`Attitude`,
-:class:`Fusion`, :class:`Legs` and :class:`Anchor`. One step is four compiled step functions in
-this order: :func:`attitude_step`, :func:`predict_step`, :func:`legs_step` (leg odometry and the
-slip test) and :func:`camera_step`, then the acceleration aiding of the next step's attitude.
+:class:`Fusion`, :class:`Legs` and :class:`Anchor`. One step is these compiled step functions in
+this order: :func:`attitude_step`, :func:`predict_step` with :func:`attitude_error_predict`,
+:func:`legs_step` (leg odometry and the slip test), :func:`leg_update` and :func:`camera_step`,
+then the acceleration aiding of the next step's attitude.
 Outputs are written into preallocated arrays.
 """
 
