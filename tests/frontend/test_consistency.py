@@ -54,3 +54,27 @@ def test_position_nees_grows_with_the_error_camera_off(sim) -> None:
         nees.append(float(vals.mean()))
     med = float(np.median(nees))
     assert 1.5 <= med <= 6.0, f"camera-off position NEES (last third) median {med:.2f}: {nees}"
+
+
+def test_attitude_error_changes_the_covariance_not_the_estimate(sim) -> None:
+    # docs/frontend.md §7.6: the filter keeps its gain, so the estimate is the same bit for bit,
+    # and the reported covariance is P + D with D a covariance (positive semi-definite)
+    robot = load_robot("aliengo")
+    rec = sim("flat_trot", duration=20.0, seed=0)
+    on = FilterPipeline(robot, FrontendConfig(camera=False)).run(rec)
+    cfg = FrontendConfig(camera=False)
+    cfg = cfg.model_copy(
+        update={
+            "fusion": cfg.fusion.model_copy(
+                update={"tilt_offset_std": 0.0, "yaw_drift_density": 0.0}
+            )
+        }
+    )
+    off = FilterPipeline(robot, cfg).run(rec)
+    assert np.array_equal(on.position, off.position), "the attitude-error part moved the estimate"
+    assert np.array_equal(on.quat, off.quat), "the attitude-error part moved the attitude"
+    eig = np.linalg.eigvalsh(on.cov_p - off.cov_p)
+    assert eig.min() > -1e-12, f"P + D - P is not positive semi-definite: {eig.min():.2e}"
+    grow = np.trace(on.cov_p[-1]) / np.trace(off.cov_p[-1])
+    # 7.5 on this seed (camera off: the heading error grows with the path)
+    assert grow > 3.0, f"after 20 s of trot the attitude error adds too little: x{grow:.2f}"
