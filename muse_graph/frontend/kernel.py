@@ -4,9 +4,10 @@ Everything that does not depend on the filter state is computed beforehand by th
 passed in as arrays at the filter's step rate (N steps, L legs), grouped in named tuples
 (:class:`FilterParams`, :class:`SensorInputs`, :class:`CameraInputs`, :class:`KernelOutputs`),
 which numba compiles to plain structs; the filter state is described by :class:`Attitude`,
-:class:`Fusion`, :class:`Legs` and :class:`Anchor`. One step is four compiled step functions in
-this order: :func:`attitude_step`, :func:`predict_step`, :func:`legs_step` (leg odometry and the
-slip test) and :func:`camera_step`, then the acceleration aiding of the next step's attitude.
+:class:`Fusion`, :class:`Legs` and :class:`Anchor`. One step is these compiled step functions in
+this order: :func:`attitude_step`, :func:`predict_step` with :func:`attitude_error_predict`,
+:func:`legs_step` (leg odometry and the slip test), :func:`leg_update` and :func:`camera_step`,
+then the acceleration aiding of the next step's attitude.
 Outputs are written into preallocated arrays.
 """
 
@@ -368,6 +369,8 @@ def attitude_error_predict(par, h, gyro_yaw, D, Ca, Paa):
     """The attitude error's covariance part over a step of h s (D, Ca, Paa as in
     :class:`Fusion`, in place): carried by Φ, and with gyro_yaw (no camera heading) the yaw
     error walks with density ``yaw_drift_q``."""
+    if par.tilt_offset_var <= 0.0 and par.yaw_drift_q <= 0.0:
+        return  # a = 0: D stays 0
     consider_predict(D, Ca, h)
     if gyro_yaw:
         Paa[2, 2] += par.yaw_drift_q * h
@@ -467,6 +470,8 @@ def leg_update(par, k, v_b, cov_b, R_hat, x, P, C, D, Ca, Paa, K):
         x[3:6] = z
         return
     kf_update(x, P, z, mmt3(mm3(R_hat, cov_b), R_hat), 3, C, K)
+    if par.tilt_offset_var <= 0.0 and par.yaw_drift_q <= 0.0:
+        return  # a = 0: D stays 0
     Ha = np.zeros((3, 3))  # columns: δ_x, δ_y (−R̂ S(v_b) e_x, e_y), ψ (e_z × z1)
     for i in range(3):
         Ha[i, 0] = R_hat[i, 2] * v_b[1] - R_hat[i, 1] * v_b[2]
@@ -494,16 +499,19 @@ def camera_step(
         x_o[0] = 1.0
         m_n[:] = mv3(R_wo, x_o)
     zero3 = np.zeros((3, 3))  # the camera does not see the attitude error
+    att_err = par.tilt_offset_var > 0.0 or par.yaw_drift_q > 0.0  # else D stays 0
     if par.use_cam_vel:
         kf_update(x, P, mv3(R_wo, cam_v[k]), cam_vel_cov, 3, C, K)
-        consider_update(D, Ca, K, 3, zero3, Paa)
+        if att_err:
+            consider_update(D, Ca, K, 3, zero3, Paa)
     if par.use_cam_pos and step[0] < k:
         for i in range(3):
             cam_pos_cov[i, i] = par.cam_pos_var
             Pee[i, i] = drift[k, i]
         z = mv3(R_wo, cam_p[k]) + p_wo
         kf_update_camera_position(x, P, C, Pee, z, cam_pos_cov, K)
-        consider_update(D, Ca, K, 0, zero3, Paa)
+        if att_err:
+            consider_update(D, Ca, K, 0, zero3, Paa)
 
 
 @njit(cache=True)
