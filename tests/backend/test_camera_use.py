@@ -41,23 +41,34 @@ def test_anchor_drift_covariance_follows_distance_and_gravity() -> None:
     assert np.allclose(pos_w, want_pos, rtol=1e-9, atol=1e-15), f"position drift {pos_w}"
 
 
-def test_isam2_with_camera_beats_isam2_without(sim) -> None:
-    """Dev seed 12, flat trot 20 s, realism nominal: the camera (white pose noise ~6 mm, drift
-    1 % of the distance) must lower isam2's ATE, as the legs and IMU drift in yaw and position
-    without it. Measured 7.5 vs 21.0 mm (ratio 0.36, on a CSV copy of this recording); over
-    flat-trot dev seeds 10-19 the ratio is 0.31-1.28, median 0.53 (docs/backend.md §7), so
-    0.7x holds this seed with a margin of twice its measured gain, and fails for between mode,
-    the old default, which got 23.7 mm here (the camera unused)."""
-    rec = sim("flat_trot", duration=20.0, seed=12)
-    cfg = Config()
+def _isam2_on_off(rec) -> tuple[float, float]:
+    """isam2 ATE (se3, m) of a recording with the default camera use and with the camera off."""
     gt = Trajectory.from_groundtruth(rec)
-    on = run_estimators(rec, cfg, ["isam2"])
+    on = run_estimators(rec, Config(), ["isam2"])
     cfg_off = Config()
     cfg_off.backend.camera.mode = "off"
     off = run_estimators(rec, cfg_off, ["isam2"], front=on.filter)
     a_on = ate(gt, on.trajectories["isam2"], align="se3").stats["rmse"]
-    a_off = ate(gt, off.trajectories["isam2"], align="se3").stats["rmse"]
-    assert a_on < 0.7 * a_off, (
-        f"isam2 ATE with the camera {a_on * 1e3:.1f} mm vs without {a_off * 1e3:.1f} mm "
-        "(must be below 0.7x)"
+    return a_on, ate(gt, off.trajectories["isam2"], align="se3").stats["rmse"]
+
+
+def test_isam2_with_camera_beats_isam2_without(sim, record_property) -> None:
+    """Dev seeds 10-12, flat trot 20 s, realism nominal: the camera (white pose noise ~6 mm,
+    drift 1 % of the distance) must lower isam2's ATE, as the legs and IMU drift in yaw and
+    position without it. A median claim: over flat-trot dev seeds 10-19 the per-seed ratio
+    on/off is 0.31-1.28, median 0.53 (docs/backend.md §7): how much the camera gains depends on
+    how far a seed's legs drift in yaw, and on some seeds the legs alone are as good. So the
+    median ratio over the three seeds must be below 0.7x. Measured on seed 12 alone, 7.5 vs
+    21.0 mm (0.36); between mode, the old default, got 23.7 mm there (the camera unused)."""
+    seeds = (10, 11, 12)
+    runs = [_isam2_on_off(sim("flat_trot", duration=20.0, seed=k)) for k in seeds]
+    ratios = [a_on / a_off for a_on, a_off in runs]
+    record_property("on_off_ate_m", runs)
+    text = ", ".join(
+        f"seed {k}: {a * 1e3:.1f} vs {b * 1e3:.1f} mm"
+        for k, (a, b) in zip(seeds, runs, strict=True)
+    )
+    assert float(np.median(ratios)) < 0.7, (
+        f"isam2 ATE with the camera vs without, median ratio {np.median(ratios):.2f} (must be "
+        f"below 0.7x): {text}"
     )

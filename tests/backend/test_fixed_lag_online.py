@@ -8,6 +8,7 @@ output of k has seen the 2-s window after k and must differ, which shows the che
 from __future__ import annotations
 
 import dataclasses
+from typing import Any
 
 import numpy as np
 import pytest
@@ -19,15 +20,25 @@ from muse_graph.frontend import FilterPipeline
 from muse_graph.metrics import Trajectory, ate
 from muse_graph.run.runner import resolve_robot, run_estimators
 
+_solved: dict[int, Any] = {}
+
+
+def solved(sim, seed: int):
+    """(recording, config, problem, (lagged, online)) of an 8-s flat trot (nominal realism),
+    solved once per seed and session."""
+    if seed not in _solved:
+        rec = sim("flat_trot", duration=8.0, seed=seed)
+        cfg = Config()
+        robot, rec = resolve_robot(cfg, rec)
+        fr = FilterPipeline(robot, cfg.frontend).run(rec)
+        problem = build_problem(rec, cfg.backend, fr.track())
+        _solved[seed] = rec, cfg, problem, solve_fixed_lag(problem, cfg.backend)
+    return _solved[seed]
+
 
 @pytest.fixture(scope="module")
 def trot(sim):
-    rec = sim("flat_trot", duration=8.0, seed=1)  # dev seed, realism nominal
-    cfg = Config()
-    robot, rec = resolve_robot(cfg, rec)
-    fr = FilterPipeline(robot, cfg.frontend).run(rec)
-    problem = build_problem(rec, cfg.backend, fr.track())
-    return rec, cfg, problem, solve_fixed_lag(problem, cfg.backend)
+    return solved(sim, 1)  # dev seed
 
 
 def test_online_state_uses_no_later_keyframe(trot) -> None:
@@ -51,16 +62,20 @@ def test_online_state_uses_no_later_keyframe(trot) -> None:
     assert a.cov_pose is not None and np.isfinite(a.cov_pose[k]).all(), "online covariance"
 
 
-def test_online_ate_near_lagged(trot) -> None:
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_online_ate_near_lagged(sim, record_property, seed) -> None:
     """The current estimate is somewhat worse than the lagged one, never far off: within 1.5x
-    of fixed_lag's ATE plus 5 mm (on this recording they are about 6 cm both, with yaw and
-    position unobservable by legs and IMU dominating the error)."""
-    rec, _cfg, _problem, (lagged, online) = trot
+    of fixed_lag's ATE plus 5 mm (on seed 1 they are about 6 cm both, with yaw and position
+    unobservable by legs and IMU dominating the error). Dev seeds 0-2, each must hold."""
+    rec, _cfg, _problem, (lagged, online) = solved(sim, seed)
     gt = Trajectory.from_groundtruth(rec)
     e_lag = ate(gt, lagged.to_trajectory()).stats["rmse"]
     e_on = ate(gt, online.to_trajectory()).stats["rmse"]
-    assert np.isfinite(e_on), "fixed_lag_online ATE not finite"
-    assert e_on <= 1.5 * e_lag + 0.005, f"online ATE {e_on:.4f} m vs lagged {e_lag:.4f} m"
+    record_property("online_lagged_ate_m", [e_on, e_lag])
+    assert np.isfinite(e_on), f"seed {seed}: fixed_lag_online ATE not finite"
+    assert e_on <= 1.5 * e_lag + 0.005, (
+        f"seed {seed}: online ATE {e_on:.4f} m vs lagged {e_lag:.4f} m"
+    )
 
 
 def test_runner_accepts_the_name(trot) -> None:

@@ -147,27 +147,32 @@ SIGMA_TH = np.deg2rad(0.2)
 CAM_RATE_HZ = 200.0
 
 
+@pytest.mark.parametrize("seed", [0, 1, 2])
 def test_on_stairs_it_beats_the_raw_camera_by_averaging_white_noise(
-    sim: Callable[..., Any],
+    sim: Callable[..., Any], record_property: Callable[[str, object], None], seed: int
 ) -> None:
     """The camera's error is white pose noise plus a slow drift. A 0.2-s mean over n = 41
     samples divides the white part's variance by n and leaves the drift (and the ground truth's
     own noise, common to both) as it is, so ATE_s² ≈ ATE_raw² − σ²(1 − 1/n), σ² the white
     noise's 3-D base-position variance. The crawl's motion is smooth enough (0.12 m/s) that the
-    window's own smoothing error stays far below that (a·W²/24 ≲ 0.1 mm)."""
-    rec = sim("stairs_crawl", duration=20.0, seed=0)
+    window's own smoothing error stays far below that (a·W²/24 ≲ 0.1 mm). Dev seeds 0-2, each
+    must hold: the prediction is per recording."""
+    rec = sim("stairs_crawl", duration=20.0, seed=seed)
     gt = Trajectory.from_groundtruth(rec)
     T_b_c = np.asarray(rec.meta.T_b_c)
     raw = ate(gt, Trajectory.from_camera(rec, T_b_c=T_b_c), align="se3").stats["rmse"]
     sm = ate(gt, camera_smoothed_trajectory(rec, 0.2, T_b_c), align="se3").stats["rmse"]
-    assert sm < raw, f"smoothed camera ATE {sm:.4f} m not below the raw camera's {raw:.4f} m"
+    assert sm < raw, (
+        f"seed {seed}: smoothed camera ATE {sm:.4f} m not below the raw camera's {raw:.4f} m"
+    )
     n = round(0.2 * CAM_RATE_HZ) + 1
     lever = np.linalg.norm(T_b_c[:3, 3])  # |p_cb| = |p_bc|
     white = 3 * SIGMA_P**2 + 2 * SIGMA_TH**2 * lever**2
     predicted = np.sqrt(raw**2 - white * (1 - 1 / n))
+    record_property("raw_smoothed_predicted_m", [raw, sm, predicted])
     assert abs(sm - predicted) < 0.05 * predicted, (
-        f"smoothed ATE {sm * 1e3:.2f} mm vs {predicted * 1e3:.2f} mm predicted from averaging "
-        f"{n} samples of white noise ({np.sqrt(white) * 1e3:.2f} mm) out of the raw "
+        f"seed {seed}: smoothed ATE {sm * 1e3:.2f} mm vs {predicted * 1e3:.2f} mm predicted "
+        f"from averaging {n} samples of white noise ({np.sqrt(white) * 1e3:.2f} mm) out of the raw "
         f"{raw * 1e3:.2f} mm"
     )
 

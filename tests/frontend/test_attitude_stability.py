@@ -73,11 +73,20 @@ def late_tilt_rms(rec, robot) -> tuple[float, float]:
     return rms(tilt_deg(out.nlo_q, q_true)[late]), rms(tilt_deg(out.q, q_true)[late])
 
 
-def test_xkf_at_least_as_accurate_as_nlo_on_its_own_model(sim, robot) -> None:
+@pytest.mark.parametrize(("seed", "duration"), [(0, 60.0), (1, 30.0), (2, 30.0)])
+def test_xkf_at_least_as_accurate_as_nlo_on_its_own_model(
+    sim, robot, record_property, seed, duration
+) -> None:
     # realism "model": the estimators' own model, where the XKF (optimal gains on the same
-    # measurements, no NLO lag) must not lose to the NLO
-    nlo, xkf = late_tilt_rms(sim("flat_trot", duration=60.0, seed=0, realism="model"), robot)
-    assert xkf <= nlo, f"XKF tilt RMS {xkf:.3f}° > NLO {nlo:.3f}° over the last 30 s of 60"
+    # measurements, no NLO lag) must not lose to the NLO, on every seed. Seeds 1 and 2 run 30 s
+    # to keep the suite short: both have converged from the 40° start within 10 s (test above)
+    rec = sim("flat_trot", duration=duration, seed=seed, realism="model")
+    nlo, xkf = late_tilt_rms(rec, robot)
+    record_property("nlo_xkf_deg", [nlo, xkf])
+    assert xkf <= nlo, (
+        f"seed {seed}: XKF tilt RMS {xkf:.3f}° > NLO {nlo:.3f}° over the last half of "
+        f"{duration:.0f} s"
+    )
 
 
 def test_xkf_at_least_as_accurate_as_nlo_after_convergence(sim, robot) -> None:
@@ -95,22 +104,27 @@ def test_xkf_at_least_as_accurate_as_nlo_after_convergence(sim, robot) -> None:
     assert max(diffs) <= 0.02, f"XKF tilt RMS clearly above the NLO's on a seed: {text}"
 
 
-def test_log_starting_mid_trot(sim, robot) -> None:
-    # No initial rest: the trot starts at t = 0 and reaches its speed within 0.2 s.
-    # realism "model" (issue 16): under nominal realism this recording gives a tilt RMS of
+@pytest.mark.parametrize("seed", [3, 4, 5])
+def test_log_starting_mid_trot(sim, robot, record_property, seed) -> None:
+    # No initial rest: the trot starts at t = 0 and reaches its speed within 0.2 s. Dev seeds
+    # 3-5 (3 was this test's seed before issue 15's three-seed rule), each must hold.
+    # realism "model" (issue 16): under nominal realism seed 3 gives a tilt RMS of
     # 1.91° after 2 s and 2.50° at the start, above both bounds; making it hold is issue 17's
     # job, BENCHMARKS.md gives the figure
-    rec = sim("flat_trot", duration=12.0, seed=3, stand_time=0.0, ramp_time=0.2, realism="model")
+    rec = sim("flat_trot", duration=12.0, seed=seed, stand_time=0.0, ramp_time=0.2, realism="model")
     res = FilterPipeline(robot, FrontendConfig(camera=False)).run(rec)
     assert any("starts in motion" in w for w in res.warnings), (
-        f"no warning about the moving start in {res.warnings}"
+        f"seed {seed}: no warning about the moving start in {res.warnings}"
     )
     gt = rec.groundtruth
     idx = np.clip(np.searchsorted(gt.t_ns, res.t_ns), 0, len(gt.t_ns) - 1)
     ts = (res.t_ns - res.t_ns[0]) * 1e-9
     e = tilt_deg(res.quat, gt.quat[idx])
-    assert rms(e[ts >= 2.0]) < 1.5, f"tilt RMS {rms(e[ts >= 2.0]):.2f}° after 2 s >= 1.5°"
-    assert e[0] < 2.0, f"initial tilt error {e[0]:.2f}° of a moving start >= 2°"
+    record_property("tilt_rms_after_2s_deg_and_initial", [rms(e[ts >= 2.0]), float(e[0])])
+    assert rms(e[ts >= 2.0]) < 1.5, (
+        f"seed {seed}: tilt RMS {rms(e[ts >= 2.0]):.2f}° after 2 s >= 1.5°"
+    )
+    assert e[0] < 2.0, f"seed {seed}: initial tilt error {e[0]:.2f}° of a moving start >= 2°"
 
 
 def test_reset_warning_counts_episodes() -> None:

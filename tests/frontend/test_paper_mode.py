@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from muse_graph.config import FrontendConfig, load_config
 from muse_graph.frontend import FilterPipeline
@@ -34,23 +35,32 @@ def test_paper_config_sets_the_paper_options() -> None:
     )
 
 
-def test_inflate_mode_keeps_slipping_legs_with_a_larger_r1(sim) -> None:
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_inflate_mode_keeps_slipping_legs_with_a_larger_r1(sim, record_property, seed) -> None:
+    """Dev seeds 0-2 (the 30-s rocks recordings test_calibration uses too), each must hold:
+    every seed's slippery sheet makes the legs' velocity wrong on slip steps, so each run
+    shows what inflating R1 there is for."""
     # realism nominal: pinned to off (0.80x) until the rolling-foot term, which restored it
-    rec = sim("rocks_slippery_trot", duration=30.0)
+    rec = sim("rocks_slippery_trot", duration=30.0, seed=seed)
     robot = load_robot("aliengo")
     res = FilterPipeline(robot, paper_frontend(camera=False)).run(rec)
     slip_step = (res.slip & res.contact).any(axis=1)
-    assert slip_step.sum() > 100, "the slippery scenario must give slip steps"
+    assert slip_step.sum() > 100, f"seed {seed}: the slippery scenario must give slip steps"
     tr = np.trace(res.leg_velocity_cov_b, axis1=1, axis2=2)
     clean = ~slip_step & res.contact.any(axis=1)
     gain = FrontendConfig().slip.slip_covariance_gain
     # Same legs, same per-leg covariances up to the gait: a slip step's R1 is the gain larger.
     assert np.median(tr[slip_step]) > 0.1 * gain * np.median(tr[clean]), (
-        "inflate mode: R1 not inflated on slip steps"
+        f"seed {seed}: inflate mode: R1 not inflated on slip steps"
     )
-    assert np.isfinite(res.leg_velocity_b[slip_step]).all(), "slip steps lost their leg odometry"
+    assert np.isfinite(res.leg_velocity_b[slip_step]).all(), (
+        f"seed {seed}: slip steps lost their leg odometry"
+    )
     off = FilterPipeline(robot, paper_frontend(camera=False, slip={"enabled": False})).run(rec)
     gt = Trajectory.from_groundtruth(rec)
     on_ate = float(ate(gt, res.to_trajectory(), align="se3").stats["rmse"])
     off_ate = float(ate(gt, off.to_trajectory(), align="se3").stats["rmse"])
-    assert on_ate <= 0.7 * off_ate, f"paper slip-on ATE {on_ate:.3f} m > 0.7 x off {off_ate:.3f}"
+    record_property("on_off_ate_m", [on_ate, off_ate])
+    assert on_ate <= 0.7 * off_ate, (
+        f"seed {seed}: paper slip-on ATE {on_ate:.3f} m > 0.7 x off {off_ate:.3f}"
+    )

@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
+import pytest
 
 from muse_graph.config import Config
 from muse_graph.frontend import FilterPipeline
@@ -31,11 +32,15 @@ def test_contact_point_is_centre_minus_rotated_offset() -> None:
     assert np.isclose((R @ (p[0, 1] - feet[0, 1]))[2], -0.02, atol=1e-15), "r below the centre"
 
 
-def test_rolling_feet_remove_most_of_the_peer_rolling_error(sim: Callable[..., Any]) -> None:
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_rolling_feet_remove_most_of_the_peer_rolling_error(
+    sim: Callable[..., Any], record_property: Callable[[str, object], None], seed: int
+) -> None:
     # realism "model": every realism effect off except the rolling sphere feet, so the gap
     # between the two foot points is the rolling model alone. Measured (dev seed 0, 10 s,
-    # noise on): gtsam_ekf ATE 8.9 mm with rolling_feet, 75 mm with the FK centre.
-    rec0 = sim("flat_trot", duration=10.0, realism="model")
+    # noise on): gtsam_ekf ATE 8.9 mm with rolling_feet, 75 mm with the FK centre. Each dev
+    # seed 0-2 must hold: the rolling error is geometric, the same on every seed.
+    rec0 = sim("flat_trot", duration=10.0, seed=seed, realism="model")
     cfg = Config()
     robot, rec = resolve_robot(cfg, rec0)
     assert robot.foot_radii.max() > 0.01, "aliengo's URDF foot sphere radius"
@@ -46,7 +51,9 @@ def test_rolling_feet_remove_most_of_the_peer_rolling_error(sim: Callable[..., A
         peers = cfg.peers.model_copy(update={"rolling_feet": rolling})
         res = peer_result(rec, robot, fr, "gtsam_ekf", peers, use_slip=cfg.frontend.slip.enabled)
         rmse[rolling] = ate(ref, res.to_trajectory(), align="se3").stats["rmse"]
+    record_property("rolling_centre_ate_m", [rmse[True], rmse[False]])
     assert rmse[True] < 0.5 * rmse[False], (
-        f"gtsam_ekf ATE {rmse[True]:.4f} m with the contact point vs {rmse[False]:.4f} m with "
-        "the sphere centre: the rolling compensation should remove most of the error"
+        f"seed {seed}: gtsam_ekf ATE {rmse[True]:.4f} m with the contact point vs "
+        f"{rmse[False]:.4f} m with the sphere centre: the rolling compensation should remove "
+        "most of the error"
     )

@@ -146,6 +146,37 @@ def test_same_seed_same_recording_other_seed_other_noise():
     assert not np.allclose(a.imu.acc, c.imu.acc), "another seed must draw other noise"
 
 
+def _streams(rec) -> list[np.ndarray]:
+    """Every measured and true array of a recording, for a bit-for-bit comparison."""
+    gt = rec.groundtruth
+    sensors = [rec.imu.acc, rec.imu.gyro, rec.joints.q, rec.joints.dq, rec.feet.force]
+    return [*sensors, rec.camera.position, rec.camera.quat, gt.position, gt.quat]
+
+
+SEED_FREE = [("static", 4.0), ("flat_trot", 8.0), ("stairs_crawl", 12.0)]
+
+
+@pytest.mark.parametrize(("scenario", "duration"), SEED_FREE)
+def test_noise_and_realism_off_a_seed_free_scenario_is_one_recording(sim, scenario, duration):
+    """With noise and realism off the seed draws only the rock field, the slips and long_trot's
+    turns: static, flat and stairs are the same recording for every seed, so the noise-off
+    acceptance tests (tests/frontend/test_acceptance.py, tests/backend/test_simulated.py,
+    tests/peers/test_sim_peers.py) run them on seed 0 alone (issue 15's three dev seeds apply
+    where the seed changes the recording)."""
+    a = sim(scenario, duration=duration, seed=0, noise=False)
+    b = sim(scenario, duration=duration, seed=1, noise=False)
+    same = [np.array_equal(x, y) for x, y in zip(_streams(a), _streams(b), strict=True)]
+    assert all(same), f"{scenario}: seeds 0 and 1 differ in streams {same} with noise off"
+
+
+def test_noise_off_rocks_still_depend_on_the_seed(sim):
+    # the other side of the test above: the rock field is the seed's (from ~6 s)
+    a = sim("rocks_slippery_trot", duration=10.0, seed=0, noise=False)
+    b = sim("rocks_slippery_trot", duration=10.0, seed=1, noise=False)
+    d = np.abs(a.groundtruth.position - b.groundtruth.position).max()
+    assert d > 1e-3, f"rocks seeds 0 and 1 differ by {d:.2e} m only: the seed drew no terrain"
+
+
 def test_options_override_rates_and_reject_unknown_names():
     # realism off (issue 16): the perfect clock, so the sample count is the rate's
     rec = simulate(
