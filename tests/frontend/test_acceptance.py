@@ -5,13 +5,13 @@ the full 300 s on seed 0.
 
 Dev seeds (issue 15: accuracy on at least 3 of them). Each seed must meet each bound: these are
 per-recording claims, not medians; a seed that does not is a strict xfail that gives its
-measured value and cause. The static tests run seeds 1 and 2 for 120 s. With noise and realism off the seed draws only the rock
-field, the slips and long_trot's turns, so the noise-off static, flat and stairs recordings are
-the same for every seed (tests/simulate/test_scenarios.py checks it) and run on seed 0 alone;
-rocks and long_trot run on seeds 1 and 2 as well, for 30 s (both rocks and the slippery sheet,
-two of long_trot's turns) to keep the suite short. The ATE of a shorter run has had less time
-to drift, so those two seeds check the same bound on less drift; the velocity RMS does not
-grow with length.
+measured value and cause. The static tests run seeds 1 and 2 for 120 s. With noise and realism
+off the seed draws only the rock field, the slips and long_trot's turns, so the noise-off
+static, flat and stairs recordings are the same for every seed (tests/simulate/test_scenarios.py
+checks it) and run on seed 0 alone; rocks and long_trot run on seeds 1 and 2 as well, for 30 s
+(both rocks and the slippery sheet, two of long_trot's turns) to keep the suite short. The ATE
+of a shorter run has had less time to drift, so those two seeds check the same bound on less
+drift; the velocity RMS does not grow with length.
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@ slip on flat ground, so what remains is the peers' own discretisation (zero-orde
 250 Hz IMU, 0.1 s between smoother events) and filter lag: measured 0.5-1.5 mm translation
 ATE. The 1 cm bound is an order above that and far below the metre-scale failure of a frame
 mistake (reversed gravity) or the several-centimetre error of a wrong foot frame.
+
+Seed 0 only: with noise and realism off a flat trot is the same recording for every dev seed
+(tests/simulate/test_scenarios.py), so issue 15's three seeds would run one recording thrice.
 """
 
 from __future__ import annotations
