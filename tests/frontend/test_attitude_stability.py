@@ -73,11 +73,20 @@ def late_tilt_rms(rec, robot) -> tuple[float, float]:
     return rms(tilt_deg(out.nlo_q, q_true)[late]), rms(tilt_deg(out.q, q_true)[late])
 
 
-def test_xkf_at_least_as_accurate_as_nlo_on_its_own_model(sim, robot) -> None:
+@pytest.mark.parametrize(("seed", "duration"), [(0, 60.0), (1, 30.0), (2, 30.0)])
+def test_xkf_at_least_as_accurate_as_nlo_on_its_own_model(
+    sim, robot, record_property, seed, duration
+) -> None:
     # realism "model": the estimators' own model, where the XKF (optimal gains on the same
-    # measurements, no NLO lag) must not lose to the NLO
-    nlo, xkf = late_tilt_rms(sim("flat_trot", duration=60.0, seed=0, realism="model"), robot)
-    assert xkf <= nlo, f"XKF tilt RMS {xkf:.3f}° > NLO {nlo:.3f}° over the last 30 s of 60"
+    # measurements, no NLO lag) must not lose to the NLO, on every seed. Seeds 1 and 2 run 30 s
+    # to keep the suite short: both have converged from the 40° start within 10 s (test above)
+    rec = sim("flat_trot", duration=duration, seed=seed, realism="model")
+    nlo, xkf = late_tilt_rms(rec, robot)
+    record_property("nlo_xkf_deg", [nlo, xkf])
+    assert xkf <= nlo, (
+        f"seed {seed}: XKF tilt RMS {xkf:.3f}° > NLO {nlo:.3f}° over the last half of "
+        f"{duration:.0f} s"
+    )
 
 
 def test_xkf_at_least_as_accurate_as_nlo_after_convergence(sim, robot) -> None:
