@@ -954,6 +954,27 @@ class BackendLegConfig(StrictModel):
         "average's covariance grows by (1 + ρ)/(1 − ρ), ρ = exp(−dt/τ) (an effective sample "
         "count, at most all samples worth one); 0: white samples",
     )
+    bias: Literal["off", "with_camera", "on"] = Field(
+        "with_camera",
+        description="leg-velocity bias (VILENS-style): a base-frame velocity offset L(k), one "
+        "Vector3 per keyframe, that every leg-velocity factor adds to the predicted base "
+        "velocity; it carries the legs' error that lasts longer than a keyframe (link lengths, "
+        "encoder offsets: a speed-proportional error). with_camera: only when the graph has "
+        "camera factors, the one sensor that observes it (without one it only frees the "
+        "velocity: real iCub ATE 3.9 -> 31 mm); on; off",
+    )
+    bias_sigma: tuple[float, float, float] = Field(
+        (5e-3, 5e-3, 0.0),
+        description="prior sigma of the leg-velocity bias per base axis (x forward, y left, z "
+        "up), m/s; 0: no bias on that axis (held at zero). 5 mm/s is about 1 % of a 0.5 m/s "
+        "trot (0.75 % link-length and 0.35° encoder errors); none on z, where a bias trades "
+        "against pitch and frees the tilt the legs hold (docs/backend.md §6.7)",
+    )
+    bias_walk_sigma: tuple[float, float, float] = Field(
+        (1e-3, 1e-3, 0.0),
+        description="random walk of the leg-velocity bias between keyframes per base axis, "
+        "m/s/√s (the bias follows speed changes over seconds)",
+    )
     model: Literal["velocity", "foothold", "both"] = Field(
         "velocity",
         description="leg factors: velocity (one base-velocity factor per keyframe), foothold "

@@ -19,7 +19,7 @@ import numpy as np
 from gtsam.symbol_shorthand import B, V, X
 from numpy.typing import NDArray
 
-from factors import leg_velocity_factor
+from factors import leg_velocity_bias_factor, leg_velocity_factor
 from factors.noise import leg_velocity_noise
 from muse_graph.backend.camera import CameraTerms
 from muse_graph.backend.errors import SmootherError
@@ -33,6 +33,7 @@ from muse_graph.backend.imu import (
     preintegration_params,
 )
 from muse_graph.backend.keyframes import gap_spans, select_keyframes
+from muse_graph.backend.leg_bias import add_leg_bias, uses_leg_bias
 from muse_graph.backend.measurements import (
     LegMeasurements,
     camera_at,
@@ -77,7 +78,8 @@ class Step:
     """What keyframe k adds: ``factors`` and the initial ``values`` of X(k), V(k), B(k) (and of
     a new camera anchor). ``pim`` preintegrates keyframe k−1 -> k (None at k = 0 and across an
     IMU gap); ``anchor``: the key of the camera anchor keyframe k's camera factor uses, or None;
-    ``footholds``: the foothold keys F(j) keyframe k's foothold factors use."""
+    ``footholds``: the foothold keys F(j) keyframe k's foothold factors use; ``leg_bias``: the
+    key of keyframe k's leg-velocity bias L(k) (None: no bias states)."""
 
     k: int
     t_ns: int
@@ -87,6 +89,7 @@ class Step:
     n_custom: int = 0
     anchor: int | None = None
     footholds: list[int] = field(default_factory=list)
+    leg_bias: int | None = None
 
 
 @dataclass(eq=False)
@@ -444,14 +447,22 @@ def _legs(
 
 
 def _leg_factor(
-    g: gtsam.NonlinearFactorGraph, legs: LegMeasurements | None, k: int, cfg: BackendConfig
+    g: gtsam.NonlinearFactorGraph,
+    legs: LegMeasurements | None,
+    k: int,
+    cfg: BackendConfig,
+    bias_key: int | None = None,
 ) -> int:
-    """Keyframe k's leg-velocity factor, if it has one; returns the CustomFactors added."""
+    """Keyframe k's leg-velocity factor, if it has one (through the leg-velocity bias
+    ``bias_key`` when given); returns the CustomFactors added."""
     if legs is None or not np.isfinite(legs.v_b[k]).all():
         return 0
     c = cfg.leg
     nm = leg_velocity_noise(legs.cov_b[k], min_sigma=c.min_sigma, kernel=c.kernel, k=c.kernel_param)
-    g.push_back(leg_velocity_factor(X(k), V(k), legs.v_b[k], nm))
+    if bias_key is None:
+        g.push_back(leg_velocity_factor(X(k), V(k), legs.v_b[k], nm))
+    else:
+        g.push_back(leg_velocity_bias_factor(X(k), V(k), bias_key, legs.v_b[k], nm))
     return 1
 
 
@@ -518,13 +529,17 @@ def build_problem(
         else:
             nav, pim = _motion(g, inp, k, nav, prior.bias, warnings)
         nav, bias = _front_initial(inp, k, nav, prior.bias)
-        n_custom = _leg_factor(g, legs, k, cfg)
+        values = insert_state(gtsam.Values(), k, nav.pose(), nav.velocity(), bias)
+        lb = None
+        if legs is not None and uses_leg_bias(cfg.leg, cam is not None):
+            dt = float(inp.kf_t[k] - inp.kf_t[max(k - 1, 0)]) * 1e-9
+            lb = add_leg_bias(g, values, k, dt, cfg.leg)
+        n_custom = _leg_factor(g, legs, k, cfg, lb)
         if cam is not None:
             cam.add(g, k, nav.pose())
-        values = insert_state(gtsam.Values(), k, nav.pose(), nav.velocity(), bias)
         anchor = None if cam is None else cam.add_anchor(g, values, k, nav.pose())
         fk = [] if feet is None else feet.add(g, values, k, nav.pose())
-        step = Step(k, int(inp.kf_t[k]), g, values, pim, n_custom + len(fk), anchor, fk)
+        step = Step(k, int(inp.kf_t[k]), g, values, pim, n_custom + len(fk), anchor, fk, lb)
         steps.append(step)
     warnings.extend(_coverage(legs, cam, inp.kf.size))
     n_footless = sum(not s.footholds for s in steps)

@@ -140,7 +140,8 @@ def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
     m = gtsam.ISAM2ThresholdMap()
     pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
     vecs = (("x", pose), ("o", pose), ("f", np.full(3, pos)), ("v", np.full(3, thr)))
-    for c, vec in (*vecs, ("b", np.full(6, thr))):
+    # L: leg-velocity biases, m/s like V.
+    for c, vec in (*vecs, ("l", np.full(3, thr)), ("b", np.full(6, thr))):
         m.insert((c, vec))
     return m
 
@@ -217,13 +218,17 @@ def _insert_anchors(values: gtsam.Values, step: Step) -> None:
 
 
 def _copy_missing(dst: gtsam.Values, src: gtsam.Values, keys: list[int]) -> None:
-    """Copy ``keys`` that ``dst`` lacks from ``src``: footholds (F) as Point3, the rest as
-    Pose3 (camera anchors; X, V, B are copied by :func:`copy_state`)."""
+    """Copy ``keys`` that ``dst`` lacks from ``src``: footholds (F) as Point3, leg-velocity
+    biases (L) as Vector3, the rest as Pose3 (camera anchors; X, V, B are copied by
+    :func:`copy_state`)."""
     for key in keys:
         if dst.exists(key) or not src.exists(key):
             continue
-        if chr(gtsam.Symbol(key).chr()) == "f":
+        kind = chr(gtsam.Symbol(key).chr())
+        if kind == "f":
             dst.insert(key, src.atPoint3(key))
+        elif kind == "l":
+            dst.insert(key, src.atVector(key))
         else:
             dst.insert(key, src.atPose3(key))
 
@@ -472,6 +477,8 @@ def solve_fixed_lag(
             stamps[step.anchor] = t_now  # an anchor stays while its keyframes are in the window
         for key in step.footholds:
             stamps[key] = t_now  # a foothold stays while a keyframe that sees it is in the window
+        if step.leg_bias is not None:
+            stamps[step.leg_bias] = t_now
         _incremental_update(
             problem, cfg, _fl_update(smoother, stamps), step.factors, vals,
             smoother.calculateEstimate, warnings, f"fixed-lag update at t={t_now:.3f} s",

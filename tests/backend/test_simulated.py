@@ -169,6 +169,7 @@ def test_final_isam2_reaches_the_batch_optimum(sim) -> None:
     bc.covariances = False
     bc.leg.model = "velocity"  # the results carry X, V, B only: no foothold values to cost
     bc.camera.mode = "between"  # nor anchor values (O): the figures above are between mode's
+    bc.leg.bias = "off"  # nor leg-velocity biases (L)
 
     problem = build_problem(rec, bc, fr.track())
     graph = problem.graph()

@@ -6,10 +6,22 @@ import gtsam
 import numpy as np
 import pytest
 from factor_samples import random_pose, random_spd
-from gtsam.symbol_shorthand import V, X
-from gtsam.utils.numerical_derivative import numericalDerivative21, numericalDerivative22
+from gtsam.symbol_shorthand import L, V, X
+from gtsam.utils.numerical_derivative import (
+    numericalDerivative21,
+    numericalDerivative22,
+    numericalDerivative31,
+    numericalDerivative32,
+    numericalDerivative33,
+)
 
-from factors import leg_velocity_error, leg_velocity_factor, leg_velocity_noise
+from factors import (
+    leg_velocity_bias_error,
+    leg_velocity_bias_factor,
+    leg_velocity_error,
+    leg_velocity_factor,
+    leg_velocity_noise,
+)
 
 SEEDS = range(25)
 
@@ -81,3 +93,47 @@ def test_whitened_error_is_mahalanobis_distance() -> None:
     assert f.error(vals) == pytest.approx(0.5 * e @ np.linalg.solve(cov, e), rel=1e-9), (
         "factor error must be half the squared Mahalanobis distance"
     )
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_bias_factor_jacobians_match_numerical_derivative(seed: int) -> None:
+    """e = Rᵀv + b − v̄: the analytic Jacobians of the error definition and of the linearized
+    CustomFactor (unit noise: A = H, b = −e) against numerical derivatives."""
+    rng = np.random.default_rng(200 + seed)
+    pose = random_pose(rng)
+    v_w = rng.normal(scale=1.5, size=3)
+    b = rng.normal(scale=0.05, size=3)
+    v_meas = rng.normal(size=3)
+
+    def h(p: gtsam.Pose3, v: np.ndarray, bb: np.ndarray) -> np.ndarray:
+        return p.rotation().matrix().T @ v + bb - v_meas
+
+    num = [d(h, pose, v_w, b, 1e-5) for d in (numericalDerivative31, numericalDerivative32)]
+    num.append(numericalDerivative33(h, pose, v_w, b, 1e-5))
+    H: list[np.ndarray] = [np.zeros(0)] * 3
+    e = leg_velocity_bias_error(pose, v_w, b, v_meas, H)
+    np.testing.assert_allclose(e, h(pose, v_w, b), atol=1e-12, err_msg="bias error definition")
+    for got, want, what in zip(H, num, ("pose", "velocity", "bias"), strict=True):
+        np.testing.assert_allclose(got, want, atol=1e-6, err_msg=f"d e / d {what} is wrong")
+    f = leg_velocity_bias_factor(X(1), V(1), L(1), v_meas, gtsam.noiseModel.Unit.Create(3))
+    vals = gtsam.Values()
+    vals.insert(X(1), pose)
+    vals.insert(V(1), v_w)
+    vals.insert(L(1), b)
+    A, rhs = f.linearize(vals).jacobian()
+    np.testing.assert_allclose(A, np.hstack(num), atol=1e-6, err_msg="linearized Jacobian")
+    np.testing.assert_allclose(-rhs, h(pose, v_w, b), atol=1e-12, err_msg="linearized error")
+
+
+def test_a_bias_equal_to_the_leg_offset_cancels_it() -> None:
+    """Legs reading the true base velocity plus an offset b: with L = b the error vanishes, and
+    it is the plain factor's error minus b otherwise."""
+    rng = np.random.default_rng(11)
+    pose = random_pose(rng)
+    v_b = np.array([0.5, -0.1, 0.02])
+    off = np.array([0.004, -0.002, 0.003])
+    v_w = pose.rotation().matrix() @ v_b
+    e = leg_velocity_bias_error(pose, v_w, off, v_b + off)
+    np.testing.assert_allclose(e, 0.0, atol=1e-14, err_msg="the bias must absorb the offset")
+    e0 = leg_velocity_bias_error(pose, v_w, np.zeros(3), v_b + off)
+    np.testing.assert_allclose(e0, -off, atol=1e-14, err_msg="zero bias: the plain error")
