@@ -517,7 +517,7 @@ class SlipConfig(StrictModel):
         "gate's) before the estimate treats a leg as slipping (and debounce_s)",
     )
     debounce_s: float = Field(
-        0.02,
+        0.012,
         ge=0,
         description="the estimate treats a leg as slipping once it stays above the entry "
         "threshold this long, s (in median steps, at least n_debounce samples)",
@@ -527,8 +527,8 @@ class SlipConfig(StrictModel):
         ge=0,
         description="a slip is reported (result slip flags, the back end's drop mode) once the "
         "leg has been above the entry threshold or slipping this long, s (at least "
-        "debounce_s); shorter excursions, e.g. a real leg's touchdown and lift-off "
-        "transients, only leave the average (BENCHMARKS.md, issue 18)",
+        "debounce_s), from its first sample above it; shorter excursions, e.g. a real leg's "
+        "touchdown and lift-off transients, only leave the average (BENCHMARKS.md, issue 18)",
     )
     v_slip_leave: float = Field(
         0.03,

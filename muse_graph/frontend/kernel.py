@@ -364,8 +364,9 @@ def legs_step(
     mode (the paper): every stance leg is averaged, R1 × slip_gain while any of them slips.
 
     The estimate acts on a slip after n_debounce samples; ``slip`` reports it only once the
-    leg has been suspect or flagged for n_report samples (``debounce_s``): a touchdown or
-    lift-off transient is left out of the average without being called a slip.
+    leg has been suspect or flagged for n_report samples (``report_s``), and then back to its
+    first sample above the gate: a touchdown or lift-off transient is left out of the average
+    without being called a slip.
 
     Each leg's velocity adds the rolling foot's term (ω_f,b − b̂) × (r R̂ᵀ e_z): the sphere's
     contact point, not its centre (the FK foot point), is at rest (docs/frontend.md §3.5).
@@ -404,7 +405,11 @@ def legs_step(
             age[leg] = 0
         flag[leg] = s
         # reported: a cone violation at once, a kinematic slip once it has lasted n_report
+        # samples, then from its first sample above the gate (the slip began there)
         slip[k, leg] = s and (cone[k, leg] or age[leg] >= par.n_report)
+        if kin_slip[leg] and age[leg] == par.n_report:
+            for j in range(max(0, k - age[leg] + 1), k):
+                slip[j, leg] = True
         any_stance = any_stance or stance
         any_good = any_good or (stance and not s)
         any_clean = any_clean or (stance and not s and counters[leg] == 0)

@@ -74,9 +74,9 @@ def test_event_precision_recall_counts_runs_above_the_speed() -> None:
 def test_per_event_slip_precision_and_recall_on_the_slippery_sheet(sim) -> None:
     # Issue 18's acceptance: per-event precision >= 0.9 and recall >= 0.8 for slips faster than
     # 0.1 m/s, at defaults, realism nominal; pooled over dev seeds 0-2. It was an xfail at 0.895
-    # while a slip was reported after 2 samples (8 ms): a slip is now reported after
-    # slip.report_s (0.04 s), the estimate acts after slip.debounce_s (0.02 s); per seed
-    # P / R 0.94/0.94, 0.95/0.92, 0.93/0.80, pooled 0.94 / 0.89 (dev seeds 0-9 0.974 / 0.924).
+    # while a slip was reported after 2 samples (8 ms): a slip is now reported once it has
+    # lasted slip.report_s (0.04 s), the estimate acts after slip.debounce_s (0.012 s); per
+    # seed P / R 0.93/0.94, 1.00/0.94, 0.98/0.83, pooled 0.97 / 0.90 (dev seeds 0-9 0.979 / 0.935).
     from benchmarks.bench_slip_events import figures
 
     robot = load_robot("aliengo")

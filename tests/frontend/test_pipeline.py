@@ -138,13 +138,13 @@ def test_suspect_leg_is_left_out_before_the_slip_flag(robot, rec) -> None:
     )
     fl = res.legs.index("FL")
     # The slip is reported once FL has been above the gate for report_s (in steps, at least
-    # n_debounce); the estimate leaves FL out from the first sample.
+    # n_debounce), from its first sample on; the estimate leaves FL out from the first sample.
     sc = FrontendConfig().slip
     step = float(np.median(np.diff(res.t_ns))) * 1e-9
     n_rep = max(sc.n_debounce, math.ceil(max(sc.debounce_s, sc.report_s) / step - 1e-9))
     assert n_rep < 50, f"report debounce {n_rep} samples: the test needs a shorter one"
-    assert not res.slip[k0 : k0 + n_rep - 1, fl].any(), "FL reported before the debounce"
-    assert res.slip[k0 + n_rep - 1 : k0 + 100, fl].all(), "FL not reported after the debounce"
+    assert not res.slip[k0 - 20 : k0, fl].any(), "FL reported before its slide"
+    assert res.slip[k0 + 1 : k0 + 100, fl].all(), "FL's slide not reported from its start"
     gt = rec.groundtruth
     assert gt is not None and gt.velocity is not None
     R = quat_to_rot(gt.quat[k0 : k0 + 100])
