@@ -578,6 +578,12 @@ class SlipConfig(StrictModel):
         description="chi2 gate: isotropic kinematic model error of a stance foot's velocity "
         "(compliance, foot roll, the model's lengths), m/s",
     )
+    touchdown_profile: bool = Field(
+        True,
+        description="chi2 gate: scale each leg's gate covariance by the median statistic per "
+        "0.01 s since touchdown over the gait window after the rest (impacts, force-sensor lag; "
+        "reported in settings.calibration.slip_gate_touchdown_scale); needs a rest and swing",
+    )
 
 
 class CalibrationConfig(StrictModel):

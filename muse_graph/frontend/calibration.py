@@ -55,7 +55,9 @@ class Calibration:
     gate_model_std: m/s, the model term the χ² slip gate uses (the larger of that and
     slip.gate_model_std). gyro_density, acc_density (3,): the white-noise densities those
     spreads give, rad/s/√Hz and m/s²/√Hz (σ √Δt, floored by quantisation; None without rest),
-    handed to the smoother (:meth:`track_calibration`). notes: warnings to report.
+    handed to the smoother (:meth:`track_calibration`). touchdown_scale (B,): the χ² gate's
+    covariance factor per 0.01 s since touchdown (:mod:`muse_graph.frontend.impact`; empty:
+    none above 1, None: not measured). notes: warnings to report.
     """
 
     legs: tuple[str, ...]
@@ -75,6 +77,7 @@ class Calibration:
     gate_model_std: float | None = None
     gyro_density: F64 | None = None
     acc_density: F64 | None = None
+    touchdown_scale: F64 | None = None
     notes: list[str] = field(default_factory=list)
 
     def track_calibration(self) -> TrackCalibration | None:
@@ -122,6 +125,9 @@ class Calibration:
             "slip_gate_model_std_m_s": None
             if self.gate_model_std is None
             else round(self.gate_model_std, 6),
+            "slip_gate_touchdown_scale": None
+            if self.touchdown_scale is None
+            else [round(float(v), 3) for v in self.touchdown_scale],
         }
 
 

@@ -144,7 +144,8 @@ class KernelOutputs(NamedTuple):
     cov_p, cov_v: (N, 3, 3) m², m²/s²; cov_att: (N, 3, 3) attitude error in base, rad²; slip:
     (N, L) bool; leg_v, leg_cov: (N, 3), (N, 3, 3) fused leg velocity in base and its
     covariance; step: (N,) compute time of the step, s; nlo_q, nlo_b: (N, 4), (N, 3) the NLO;
-    reset: (N,) the XKF was reset to the NLO at this step.
+    reset: (N,) the XKF was reset to the NLO at this step; slip_stat: (N, L) the slip test's
+    statistic (the χ² gate's d², or the foot speed in m/s), NaN where the leg is not tested.
     """
 
     p: F64
@@ -161,6 +162,7 @@ class KernelOutputs(NamedTuple):
     nlo_q: F64
     nlo_b: F64
     reset: BoolA
+    slip_stat: F64
 
 
 AID_CONSTANT = 0  # f_b against (0, 0, g)
@@ -350,13 +352,13 @@ def predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev):
 @njit(cache=True, inline="always")
 def legs_step(
     par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
-    counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+    counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov, slip_stat,
 ):  # fmt: skip
     """Leg odometry of step k with the slip test on the predicted velocity, then the KF velocity
     update; writes ``slip`` (N, L), ``leg_v`` (N, 3), ``leg_cov`` (N, 3, 3) and returns the
-    number of legs used. v_pre ... cov_legs: as in :class:`SensorInputs` (w_feet, radius: its
-    w_feet, foot_radius); counters ... v_legs:
-    the debouncers and scratch, as in :class:`Legs`; x, P, C: as in :class:`Fusion`.
+    number of legs used; ``slip_stat`` (N, L) gets the test's statistic. v_pre ... cov_legs:
+    as in :class:`SensorInputs` (w_feet, radius: its w_feet, foot_radius); counters ...
+    v_legs: the debouncers and scratch, as in :class:`Legs`; x, P, C: as in :class:`Fusion`.
 
     Drop mode: a leg whose foot speed is above v_slip but not yet debounced is a suspect:
     flagged only after n_debounce samples, but left out of the average already when clean legs
@@ -392,8 +394,10 @@ def legs_step(
             if par.slip_chi2:
                 d2 = foot_chi2_horizontal(v_pred, P_vv, R_hat, v_legs[leg], cov_gate[k, leg])
                 speed = np.sqrt(d2)
+                slip_stat[k, leg] = d2
             else:
                 speed = foot_speed_horizontal(v_pred, R_hat, v_legs[leg])
+                slip_stat[k, leg] = speed
             counters[leg], kin_slip[leg] = debounce_step(
                 counters[leg], kin_slip[leg], speed, True, v_enter, v_leave, n_deb
             )
@@ -531,7 +535,7 @@ def run_filter(par, sens, cam, out):
         out.p, out.q, out.v, out.b, out.cov_p, out.cov_v, out.cov_att
     )  # fmt: skip
     slip, leg_v, leg_cov, step_s = out.slip, out.leg_v, out.leg_cov, out.step
-    out_nlo_q, out_nlo_b, out_reset = out.nlo_q, out.nlo_b, out.reset
+    out_nlo_q, out_nlo_b, out_reset, slip_stat = out.nlo_q, out.nlo_b, out.reset, out.slip_stat
     unaided_s = 1e9
     aid_elapsed = 0.0  # s since v_prev
     for k in range(n):
@@ -556,7 +560,7 @@ def run_filter(par, sens, cam, out):
         u_prev = predict_step(par, k, dt, f_b, R_hat, g_w, with_imu, x, P, C, u_prev)
         n_s = legs_step(
             par, k, v_pre, p_feet, w_feet, radius, contact, cone, cov_legs, cov_gate, R_hat, b_hat,
-            counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov,
+            counters, kin_slip, age, flag, use, v_legs, x, P, C, slip, leg_v, leg_cov, slip_stat,
         )  # fmt: skip
         if par.aid_mode == AID_LEG_OBSERVER and n_s > 0:
             observer_correct(par, dt[k], leg_v[k], obs_v, obs_g, obs_ok)
@@ -628,6 +632,7 @@ def run_kernel(par: FilterParams, sens: SensorInputs, cam: CameraInputs) -> Kern
         nlo_q=np.zeros((n, 4)),
         nlo_b=np.zeros((n, 3)),
         reset=np.zeros(n, dtype=np.bool_),
+        slip_stat=np.full((n, n_legs), np.nan),
     )
     run_filter(par, sens, cam, out)
     return out

@@ -8,6 +8,7 @@ flags take the previous sample), the camera as in :mod:`muse_graph.frontend.came
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -29,6 +30,7 @@ from muse_graph.frontend.calibration import (
 from muse_graph.frontend.camera import map_camera, no_camera
 from muse_graph.frontend.contact import resolve_mode
 from muse_graph.frontend.feet import foot_jacobian_products
+from muse_graph.frontend.impact import scale_at, time_since_touchdown, touchdown_profile
 from muse_graph.frontend.kernel import (
     AID_CONSTANT,
     AID_KF,
@@ -37,6 +39,7 @@ from muse_graph.frontend.kernel import (
     FilterParams,
     SensorInputs,
     contiguous,
+    run_kernel,
 )
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
@@ -478,13 +481,57 @@ def prepare(rec: Recording, robot: RobotModel, cfg: FrontendConfig) -> Prepared:
         w_feet, robot.foot_radii,
     )  # fmt: skip
     step_s = float(np.median(dt[1:])) if dt.size > 1 else 0.0
+    params = kernel_params(cfg, rec.meta.gravity, use_camera, step_s)
+    sensors, camera = contiguous(sensors), contiguous(camera)
+    sensors, cal = with_touchdown_profile(params, sensors, camera, t, cal, cfg)
     return Prepared(
         t=t,
         legs=legs,
-        params=kernel_params(cfg, rec.meta.gravity, use_camera, step_s),
-        sensors=contiguous(sensors),
-        camera=contiguous(camera),
+        params=params,
+        sensors=sensors,
+        camera=camera,
         warnings=warnings,
         calibration=cal,
         feet_jjt=feet_jjt,
     )
+
+
+def with_touchdown_profile(
+    params: FilterParams,
+    sensors: SensorInputs,
+    camera: CameraInputs,
+    t: I64,
+    cal: Calibration,
+    cfg: FrontendConfig,
+) -> tuple[SensorInputs, Calibration]:
+    """The χ² gate's covariances scaled by the touchdown profile of the gait window
+    (:mod:`muse_graph.frontend.impact`), measured by running the filter up to the window's end;
+    unchanged without a rest, without swing, with the speed gate or ``slip.touchdown_profile``
+    off. t: (N,) step stamps, ns."""
+    s = cfg.slip
+    if not (s.enabled and s.gate == "chi2" and s.touchdown_profile):
+        return sensors, cal
+    if cal.rest_s is None or cal.all_stance:
+        return sensors, cal
+    ts = (t - t[0]).astype(np.float64) * 1e-9
+    t0, t1 = cal.rest_s[1], cal.rest_s[1] + cfg.calibration.gait_window_s
+    n = int(np.searchsorted(ts, t1, side="right"))
+    if n < 2:
+        return sensors, cal
+    whole = ("R0", "foot_radius")
+    head = sensors._replace(
+        **{f: getattr(sensors, f)[:n] for f in sensors._fields if f not in whole}
+    )
+    cam = camera._replace(**{f: getattr(camera, f)[:n] for f in camera._fields})
+    stat = run_kernel(params, head, cam).slip_stat
+    tau = time_since_touchdown(t, sensors.contact)
+    profile = touchdown_profile(stat, tau[:n], (ts[:n] >= t0) & (ts[:n] <= t1))
+    cal = dataclasses.replace(cal, touchdown_scale=profile)
+    if profile.size == 0:
+        return sensors, cal
+    m = scale_at(profile, tau)[..., None, None]
+    # the same leg measurement: the fusion trusts it as much less as the gate does
+    return sensors._replace(
+        cov_gate=np.ascontiguousarray(sensors.cov_gate * m),
+        cov_legs=np.ascontiguousarray(sensors.cov_legs * m),
+    ), cal

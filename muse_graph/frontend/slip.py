@@ -2,8 +2,9 @@
 
 Kinematic test: a stance foot's world velocity is v_foot = v̂_w⁻ − R_wb v_b,ℓ, with v̂_w⁻ the
 filter's predicted base velocity before this step's update and v_b,ℓ the leg's base-velocity
-estimate. The leg slips when the horizontal norm of v_foot exceeds v_slip for n_debounce
-consecutive samples, and stays slipping until the speed falls below v_slip_leave. Optional
+estimate. The leg slips when the horizontal norm of v_foot (or its Mahalanobis norm, the χ²
+gate) exceeds v_slip for n_debounce consecutive samples, and stays slipping until it falls
+below v_slip_leave; the kernel reports the slip once it has lasted its report span. Optional
 friction-cone test: |f_t| > μ f_n. The kinematic test needs the
 filter state and runs inside the filter kernel; the cone test is precomputed.
 """

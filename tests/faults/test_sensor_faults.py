@@ -248,8 +248,11 @@ def test_every_leg_slipping_is_down_weighted(
 
     loaded = load_recording(data)
     gain = FrontendConfig().slip.slip_covariance_gain
-    a = FilterPipeline(robot, FrontendConfig()).run(loaded)
-    b = FilterPipeline(robot, FrontendConfig(slip={"slip_covariance_gain": 1.0})).run(loaded)
+    # Slips reported as the estimate flags them (one-sample debounce, no report delay), so the
+    # result's flags are the estimate's state that §4.4 describes.
+    now = {"n_debounce": 1, "debounce_s": 0.0, "report_s": 0.0}
+    a = FilterPipeline(robot, FrontendConfig(slip=now)).run(loaded)
+    b = FilterPipeline(robot, FrontendConfig(slip={**now, "slip_covariance_gain": 1.0})).run(loaded)
     c = FilterPipeline(robot, FrontendConfig(slip={"enabled": False})).run(loaded)
     same = (a.slip == b.slip).all(axis=1)
     only_slip = a.contact.any(axis=1) & ~(a.contact & ~a.slip).any(axis=1) & same

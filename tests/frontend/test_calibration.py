@@ -117,3 +117,27 @@ def test_dq_source_is_chosen_per_leg_by_its_noise_at_rest(sim) -> None:
     fr_rec = FilterPipeline(robot, forced.frontend).run(noisy)
     stds = fr_rec.calibration["joint_velocity_std_rad_s"]
     assert all(0.72 < s < 0.92 for leg in stds.values() for s in leg), stds
+
+
+def test_touchdown_profile_scales_only_the_bins_above_the_chi2_median() -> None:
+    # Synthetic gait window: 40 stances of 0.2 s at 400 Hz on one leg, d² drawn from χ²(2)
+    # (exponential, mean 2) and multiplied by 9 in the first 0.02 s after touchdown.
+    from muse_graph.frontend.impact import BIN_S, scale_at, time_since_touchdown, touchdown_profile
+
+    rng = np.random.default_rng(1)
+    rate, n_st, n_sw = 400, 80, 40
+    contact = np.tile(np.r_[np.ones(n_st, bool), np.zeros(n_sw, bool)], 40)[:, None]
+    t = (np.arange(contact.shape[0]) * 1e9 / rate).astype(np.int64)
+    tau = time_since_touchdown(t, contact)
+    assert np.nanmax(tau) == pytest.approx((n_st - 1) / rate), "time since touchdown"
+    d2 = rng.exponential(2.0, contact.shape)
+    d2[tau < 0.02] *= 9.0
+    prof = touchdown_profile(d2, tau, np.ones(contact.shape[0], bool))
+    # 8 samples per bin per stance, 320 per bin: a bin's median has a relative spread of
+    # 1.44 / sqrt(320) = 8 %, so the impact bins are ~9 and the others below 1.3 (1 + 3.6 σ).
+    n_imp = round(0.02 / BIN_S)
+    assert np.all((prof[:n_imp] > 7.0) & (prof[:n_imp] < 11.0)), f"impact scale {prof}, not ~9"
+    assert np.all(prof[n_imp:] < 1.3), f"profile {prof}: only the impact bins are far above 1"
+    m = scale_at(prof, tau)
+    assert np.all(m[~contact[:, 0]] == 1.0), "swing samples must keep scale 1"
+    assert np.all(m[tau < 0.02] > 7.0) and np.all(m[tau >= 0.02] < 1.3), "scale by phase"
