@@ -1,7 +1,10 @@
 """Issue 18: per-event slip precision / recall on the simulated slippery sheet, and the slip
 test's ATE effect with the camera off, at the front end's defaults, on the report seeds.
 
-    PYTHONPATH=$PWD .venv/bin/python -m benchmarks.bench_slip_events [n_seeds]
+    PYTHONPATH=$PWD .venv/bin/python -m benchmarks.bench_slip_events [n_seeds] [dev]
+
+``dev``: the first n_seeds development seeds (0, 1, ...) instead of the report seeds, for
+choosing settings (the report seeds are for the report tables only).
 
 rocks_slippery_trot, 30 s, realism nominal (the simulator's default), camera removed. An event
 is a run of flagged samples of one leg (:func:`muse_graph.frontend.slip.event_precision_recall`,
@@ -83,12 +86,13 @@ def figures(rec: Recording, robot: RobotModel) -> dict[str, float]:
 
 
 def main() -> int:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+    n = int(sys.argv[1]) if len(sys.argv) > 1 and sys.argv[1].isdigit() else 5
+    seeds = list(range(n)) if "dev" in sys.argv[1:] else list(REPORT_SEEDS[:n])
     robot = load_robot("aliengo")
     head = "seed  ATE on m  ATE off m  on/off  event P  event R  events  sample P  sample R"
     print(head)
     rows = []
-    for seed in REPORT_SEEDS[:n]:
+    for seed in seeds:
         r = one(seed, robot)
         rows.append(r)
         print(
@@ -98,6 +102,10 @@ def main() -> int:
         )
     for k in ("event_p", "event_r", "sample_p", "sample_r"):
         print(f"mean {k}: {np.mean([r[k] for r in rows]):.3f}")
+    n_p, n_t = sum(r["n_pred"] for r in rows), sum(r["n_counted"] for r in rows)
+    hit_p = sum(r["event_p"] * r["n_pred"] for r in rows)
+    hit_t = sum(r["event_r"] * r["n_counted"] for r in rows)
+    print(f"pooled event P / R: {hit_p / max(n_p, 1):.3f} / {hit_t / max(n_t, 1):.3f}")
     print(f"max ATE on/off: {max(r['ate_on'] / r['ate_off'] for r in rows):.3f}")
     return 0
 
