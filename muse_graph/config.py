@@ -531,7 +531,7 @@ class SlipConfig(StrictModel):
         "gate's) before the estimate treats a leg as slipping (and debounce_s)",
     )
     debounce_s: float = Field(
-        0.02,
+        0.012,
         ge=0,
         description="the estimate treats a leg as slipping once it stays above the entry "
         "threshold this long, s (in median steps, at least n_debounce samples)",
@@ -541,8 +541,8 @@ class SlipConfig(StrictModel):
         ge=0,
         description="a slip is reported (result slip flags, the back end's drop mode) once the "
         "leg has been above the entry threshold or slipping this long, s (at least "
-        "debounce_s); shorter excursions, e.g. a real leg's touchdown and lift-off "
-        "transients, only leave the average (BENCHMARKS.md, issue 18)",
+        "debounce_s), from its first sample above it; shorter excursions, e.g. a real leg's "
+        "touchdown and lift-off transients, only leave the average (BENCHMARKS.md, issue 18)",
     )
     v_slip_leave: float = Field(
         0.03,
@@ -591,6 +591,12 @@ class SlipConfig(StrictModel):
         ge=0,
         description="chi2 gate: isotropic kinematic model error of a stance foot's velocity "
         "(compliance, foot roll, the model's lengths), m/s",
+    )
+    touchdown_profile: bool = Field(
+        True,
+        description="chi2 gate: scale each leg's gate covariance by the median statistic per "
+        "0.01 s since touchdown over the gait window after the rest (impacts, force-sensor lag; "
+        "reported in settings.calibration.slip_gate_touchdown_scale); needs a rest and swing",
     )
 
 
