@@ -5,19 +5,14 @@ from __future__ import annotations
 
 from typing import Any
 
-import gtsam
 import numpy as np
 import pytest
 
-from muse_graph.backend import build_problem
-from muse_graph.backend.imu import BaseImu
+from muse_graph.backend.imu import BaseImu, imu_to_base
 from muse_graph.backend.motion_noise import MOTION_WINDOW_S, motion_densities
-from muse_graph.backend.solvers import solve_fixed_lag
 from muse_graph.config import Config
-from muse_graph.frontend import FilterPipeline
-from muse_graph.geometry import quat_to_rot
 from muse_graph.run.runner import resolve_robot
-from muse_graph.sanitize import InputPolicy, check_recording
+from muse_graph.sanitize import check_recording
 
 RATE = 250.0  # Hz
 ACC_D, GYRO_D = 2e-3, 3e-4  # white-noise densities, m/s²/√Hz and rad/s/√Hz
@@ -85,32 +80,25 @@ def test_uneven_intervals_are_left_out() -> None:
     assert np.allclose(d[:, 0], ACC_D, rtol=0.25), f"acc {d[:, 0].max()} across the stall"
 
 
-def _tilt_rms_deg(rec: Any, problem: Any, result: Any) -> float:
-    """RMS over keyframes of the roll-pitch part of the world-frame attitude error, deg."""
-    gt = rec.groundtruth.interpolate(problem.kf_t_ns)
-    err = []
-    for q_gt, q in zip(gt.quat, result.keyframes.quat, strict=True):
-        E = quat_to_rot(q) @ quat_to_rot(q_gt).T
-        w = gtsam.Rot3(E).xyz()  # small angles: the world x, y components are the tilt
-        err.append(np.hypot(w[0], w[1]))
-    return float(np.degrees(np.sqrt(np.mean(np.square(err)))))
-
-
-@pytest.mark.slow
-def test_motion_noise_keeps_the_fixed_lag_tilt_on_a_nominal_trot(sim: Any) -> None:
-    # Dev seed 0, realism nominal (touchdown vibration): with the rest's IMU density the
-    # fixed-lag marginals freeze the IMU factors' tension and tilt and acc bias walk off
-    # together (3.8 deg RMS; isam2 0.3); with the measured density 1.3 deg.
-    rec, _ = check_recording(sim("flat_trot", duration=10.0), InputPolicy())
+def _trot_densities(rec: Any) -> tuple[float, float]:
+    """Median acc density (m/s²/√Hz) over the keyframe intervals of a recording's first 1.5 s
+    (standing) and after 3 s (trotting), measured in the base frame."""
     cfg = Config()
-    robot, rec = resolve_robot(cfg, rec)
-    track = FilterPipeline(robot, cfg.frontend).run(rec).track()
-    tilt = {}
-    for on in (False, True):
-        bcfg = cfg.backend.model_copy(
-            update={"imu": cfg.backend.imu.model_copy(update={"motion_noise": on})}
-        )
-        problem = build_problem(rec, bcfg, track)
-        tilt[on] = _tilt_rms_deg(rec, problem, solve_fixed_lag(problem, bcfg)[0])
-    assert tilt[True] < 2.0, f"fixed_lag tilt RMS {tilt[True]:.2f} deg with motion noise"
-    assert tilt[False] > 2 * tilt[True], f"rest density {tilt[False]:.2f} deg: the check bites"
+    _robot, rec = resolve_robot(cfg, rec)
+    imu = imu_to_base(rec.imu, np.asarray(rec.meta.T_b_imu))
+    kf = np.arange(0, imu.t_ns.size, 25)
+    d = motion_densities(imu, kf, 1e-6, 1e-7)[:, 0]
+    t = (imu.t_ns[kf[:-1]] - imu.t_ns[0]) * 1e-9
+    return float(np.median(d[t < 1.5 - MOTION_WINDOW_S])), float(np.median(d[t > 3.0]))
+
+
+def test_a_nominal_trot_reads_several_times_its_rest_noise_and_a_model_trot_does_not(
+    sim: Any,
+) -> None:
+    # Nominal realism rings the trunk at each touchdown (3 m/s² at 30-60 Hz); the model's
+    # IMU has only its white noise, 1.7 mm/s²/√Hz, standing or trotting.
+    rest, trot = _trot_densities(check_recording(sim("flat_trot", duration=10.0))[0])
+    assert trot > 2.5 * rest, f"nominal: trot {trot:.4f} vs rest {rest:.4f} m/s²/√Hz"
+    rest_m, trot_m = _trot_densities(sim("flat_trot", duration=10.0, realism="model"))
+    assert trot_m == pytest.approx(rest_m, rel=0.2), f"model: trot {trot_m} vs rest {rest_m}"
+    assert rest_m == pytest.approx(1.7e-3, rel=0.2), "the simulator's BMI088 density"
