@@ -153,8 +153,8 @@ def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
 
 def _fixed_lag_threshold_map(thr: float, pose: float) -> gtsam.ISAM2ThresholdMap:
     """The fixed-lag smoother's relinearization thresholds: ``pose`` on every component of
-    poses X and camera anchors O (rad, m) and of footholds F (m), ``thr`` on velocities and
-    biases.
+    poses X and camera anchors O (rad, m) and of footholds F (m), ``thr`` on velocities, the
+    legs' velocity biases L and the IMU biases (every key character the graph uses needs one).
 
     A keyframe leaving the window becomes a linear marginal on its neighbours at their
     linearization point then. Relinearizing those neighbours' rotations later pairs the
@@ -167,7 +167,8 @@ def _fixed_lag_threshold_map(thr: float, pose: float) -> gtsam.ISAM2ThresholdMap
     4.00 with this)."""
     m = gtsam.ISAM2ThresholdMap()
     vecs = (("x", np.full(6, pose)), ("o", np.full(6, pose)), ("f", np.full(3, pose)))
-    for c, vec in (*vecs, ("v", np.full(3, thr)), ("b", np.full(6, thr))):
+    rest = (("v", np.full(3, thr)), ("l", np.full(3, thr)), ("b", np.full(6, thr)))
+    for c, vec in (*vecs, *rest):
         m.insert((c, vec))
     return m
 
