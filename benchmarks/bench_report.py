@@ -163,7 +163,8 @@ def base_dict(
 
 def _score_runs(rec: Any, cfg: Any, est: Any, rename: Mapping[str, str]) -> dict[str, Any]:
     """metrics.json values of every run in ``est`` (keys renamed by ``rename``), the keyframe
-    pose NEES (6 dof, same alignment) of the smoothers and the XKF reset counts of the filter."""
+    pose NEES (6 dof, same alignment) of the smoothers, both NEES again with the first poses
+    aligned (``nees_origin``, ``pose_nees6_origin``), and the XKF reset counts of the filter."""
     from muse_graph.metrics import MetricsError, Trajectory, nees
     from muse_graph.run.evaluation import score
 
@@ -177,12 +178,22 @@ def _score_runs(rec: Any, cfg: Any, est: Any, rename: Mapping[str, str]) -> dict
             continue
         vals = dict(s.values)
         vals["runtime_s"] = run.runtime_s
-        if run.keyframes is not None and run.keyframes.covariances is not None:
+        # Also in the estimator's own frame (first poses aligned): its covariance grows from
+        # the first pose, which the se3 alignment moves by the truth's fit.
+        own = run.keyframes if run.keyframes is not None else run.trajectory
+        if own.covariances is not None:
             try:
-                r = nees(gt, run.keyframes, kind="pose", align=ev.alignment, max_diff=ev.max_diff)
-                vals["pose_nees6"] = r.mean
+                r = nees(gt, own, kind="position", align="origin", max_diff=ev.max_diff)
+                vals["nees_origin"] = r.mean
             except MetricsError:
-                vals["pose_nees6"] = None
+                vals["nees_origin"] = None
+        if run.keyframes is not None and run.keyframes.covariances is not None:
+            for key, align in (("pose_nees6", ev.alignment), ("pose_nees6_origin", "origin")):
+                try:
+                    r = nees(gt, run.keyframes, kind="pose", align=align, max_diff=ev.max_diff)
+                    vals[key] = r.mean
+                except MetricsError:
+                    vals[key] = None
         if name == "filter" and est.filter is not None:
             steps = episodes = 0
             for w in est.filter.warnings:

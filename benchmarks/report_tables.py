@@ -318,8 +318,17 @@ def claims(cells: Cells, scenarios: Sequence[str]) -> list[str]:
                        f"{where}: filter position NEES (3 dof) in [0.5, 2]×3")
         )  # fmt: skip
         out.append(
+            band_claim(cells, c, s, "filter", "nees_origin", 1.5, 6.0,
+                       f"{where}: filter position NEES (3 dof), first pose aligned, in [0.5, 2]×3")
+        )  # fmt: skip
+        out.append(
             band_claim(cells, c, s, "batch", "pose_nees6", 3.0, 12.0,
                        f"{where}: batch keyframe pose NEES (6 dof) in [0.5, 2]×6")
+        )  # fmt: skip
+        out.append(
+            band_claim(cells, c, s, "batch", "pose_nees6_origin", 3.0, 12.0,
+                       f"{where}: batch keyframe pose NEES (6 dof), first pose aligned, in "
+                       "[0.5, 2]×6")
         )  # fmt: skip
     return out
 

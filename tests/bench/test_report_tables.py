@@ -43,6 +43,7 @@ def cells() -> rt.Cells:
             rt.ATE: [0.4 * c for c in cam],
             rt.ZRMSE: [0.005] * 10 + [0.02],
             "nees_mean": _lin(1.0, 0.5),  # median 3.5: inside [1.5, 6]
+            "nees_origin": _lin(5.0, 0.5),  # median 7.5: outside [1.5, 6]
         },
         ("camera_on", "stairs_crawl", "camera_smoothed"): {
             rt.ATE: [0.6 * c for c in cam],  # filter / camera_smoothed = 0.667 > 0.5
@@ -52,6 +53,7 @@ def cells() -> rt.Cells:
         ("camera_on", "stairs_crawl", "batch"): {
             rt.ATE: [0.3 * c * 1.04 for c in cam],
             "pose_nees6": _lin(10.0, 1.0),  # median 15: outside [3, 12]
+            "pose_nees6_origin": _lin(1.0, 1.0),  # median 6: inside [3, 12]
         },
     }
     return rt.collect(_docs(rows))
@@ -90,10 +92,14 @@ def test_claim_verdicts(cells: rt.Cells) -> None:
     assert iso.startswith("- MISS") and "0.75" in iso, iso
     bat = line("camera on: batch ≤ 1.05× isam2")
     assert bat.startswith("- PASS") and "1.04" in bat, bat
-    nees = line("camera on: filter position NEES")
+    nees = line("camera on: filter position NEES (3 dof) in")
     assert nees.startswith("- PASS") and "3.50" in nees, nees
-    pose = line("camera on: batch keyframe pose NEES")
+    own = line("camera on: filter position NEES (3 dof), first pose aligned")
+    assert own.startswith("- MISS") and "7.50" in own, own
+    pose = line("camera on: batch keyframe pose NEES (6 dof) in")
     assert pose.startswith("- MISS") and "15.00" in pose, pose
+    pose_own = line("camera on: batch keyframe pose NEES (6 dof), first pose aligned")
+    assert pose_own.startswith("- PASS") and "6.00" in pose_own, pose_own
     peer = line("camera off: best smoother ≤ best tuned smoother-type peer")
     assert peer.startswith("- n/a"), f"no camera-off rows: {peer}"
 
