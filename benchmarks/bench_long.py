@@ -1,12 +1,17 @@
 """Hour-long logs (issue 19 item 4): iSAM2's per-keyframe cost over a long_trot run.
 
-Prints, for each relinearization setting, the mean wall time of an iSAM2 update in the first
-and the last minute (their ratio is the acceptance figure: <= 1.5 on 10 min), the final
-passes, peak resident memory, and whether the run finished with finite covariances (NaN ones
-are left out of the keyframe trajectory with a warning, never failing the run).
+Prints the mean CPU time of an iSAM2 keyframe (update, estimate of the newest keyframe and its
+marginal covariance) per minute of the log, the ratio of the last minute to the first (the
+acceptance figure: <= 1.5 on 10 min), the final passes with all marginals, peak resident memory,
+and whether every covariance is finite (NaN ones are left out of the keyframe trajectory with a
+warning, never failing the run). CPU time, not wall time: the shared machine's load changes
+the wall time of a niced process several-fold within a run.
 
-``python -m benchmarks long`` (10 min; ``MUSE_BENCH_LONG_S=180`` for a shorter estimate). Do
-not run 60 min on a shared machine: the per-minute cost printed here extrapolates it.
+The recording goes through ``check_recording`` as in ``muse-graph run`` (stale samples dropped),
+so the estimators see what the CLI gives them.
+
+``python -m benchmarks long`` (10 min; ``MUSE_BENCH_LONG_S=180`` for a shorter estimate;
+``MUSE_BENCH_LONG_SOLVERS=isam2,batch,fixed_lag`` also times the other two smoothers).
 """
 
 from __future__ import annotations
@@ -18,9 +23,10 @@ import time
 import numpy as np
 
 from muse_graph.backend.problem import build_problem
-from muse_graph.backend.solvers import solve_isam2
+from muse_graph.backend.solvers import solve_batch, solve_fixed_lag, solve_isam2
 from muse_graph.config import config_from_dict
 from muse_graph.run.runner import resolve_robot, run_estimators
+from muse_graph.sanitize import check_recording
 from muse_graph.simulate import simulate
 
 
@@ -28,50 +34,73 @@ def _peak_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def isam2_cost(duration: float, position_threshold: float | None) -> dict[str, float]:
-    """iSAM2 on long_trot (seed 0) with ``backend.isam2.relinearize_threshold_position``."""
+def _n_nan(cov: np.ndarray | None) -> int:
+    if cov is None:
+        return 0
+    return int((~np.isfinite(cov).reshape(len(cov), -1).all(axis=1)).sum())
+
+
+def per_minute(upd: np.ndarray, kf_t: np.ndarray) -> list[float]:
+    """Mean of ``upd`` (K,) s over the keyframes of each whole or last partial minute of
+    ``kf_t`` (K,) s from the first keyframe, the last keyframe (final passes) left out, ms."""
+    u, t = upd[:-1], kf_t[:-1]
+    n = int(t[-1] // 60.0) + 1
+    return [1e3 * float(u[(t >= 60.0 * m) & (t < 60.0 * (m + 1))].mean()) for m in range(n)]
+
+
+def long_run(duration: float, solvers: list[str]) -> dict[str, object]:
+    """Simulate long_trot (seed 0, realism nominal), run the filter, then the smoothers."""
+    t0 = time.perf_counter()
     rec = simulate("long_trot", duration=duration, seed=0)
-    cfg = config_from_dict(
-        {
-            "estimators": ["filter"],
-            "backend": {"isam2": {"relinearize_threshold_position": position_threshold}},
-        }
-    )
+    rec, _ = check_recording(rec)
+    cfg = config_from_dict({"estimators": ["filter"]})
     robot, rec = resolve_robot(cfg, rec)
     fr = run_estimators(rec, cfg, robot=robot).filter
     assert fr is not None
     problem = build_problem(rec, cfg.backend, fr.track())
-    t = time.perf_counter()
-    final, _online = solve_isam2(problem, cfg.backend)
-    wall = time.perf_counter() - t
-    upd = np.asarray(final.update_s)
-    kf_t = problem.kf_t_ns * 1e-9 - problem.kf_t_ns[0] * 1e-9
-    first = upd[:-1][kf_t[:-1] < 60.0]
-    last = upd[:-1][kf_t[:-1] >= kf_t[-1] - 60.0]
-    cov = final.keyframes.cov_pose
-    n_nan = 0 if cov is None else int((~np.isfinite(cov).reshape(len(cov), -1).all(axis=1)).sum())
-    return {
-        "keyframes": float(problem.kf_idx.size),
-        "first_ms": 1e3 * float(first.mean()),
-        "last_ms": 1e3 * float(last.mean()),
-        "ratio": float(last.mean() / first.mean()),
-        "final_s": float(upd[-1]),
-        "wall_s": wall,
-        "nan_cov": float(n_nan),
-        "peak_mb": _peak_mb(),
-    }
+    out: dict[str, object] = {"prep_s": time.perf_counter() - t0, "K": problem.kf_idx.size}
+    kf_t = (problem.kf_t_ns - problem.kf_t_ns[0]) * 1e-9
+    for name in solvers:
+        w, c = time.perf_counter(), time.process_time()
+        if name == "isam2":
+            final, _ = solve_isam2(problem, cfg.backend, clock=time.process_time)
+            upd = np.asarray(final.update_s)
+            out["minutes_ms"] = per_minute(upd, kf_t)
+            out["final_s"] = float(upd[-1])
+            out["n_warn"] = len(final.warnings) - len(problem.warnings)
+        elif name == "batch":
+            final = solve_batch(problem, cfg.backend)
+        else:
+            final, _ = solve_fixed_lag(problem, cfg.backend)
+        out[name] = {
+            "wall_s": time.perf_counter() - w,
+            "cpu_s": time.process_time() - c,
+            "nan_cov": _n_nan(final.keyframes.cov_pose),
+            "peak_mb": _peak_mb(),
+        }
+    return out
 
 
 def main() -> None:
     duration = float(os.environ.get("MUSE_BENCH_LONG_S", "600"))
-    print(f"iSAM2 on long_trot {duration:.0f} s, seed 0: mean update in the first / last minute")
-    for thr in (None, 0.05):
-        r = isam2_cost(duration, thr)
-        label = "one threshold (1e-3)" if thr is None else f"position {thr:g} m, yaw 1e-2 rad"
+    solvers = os.environ.get("MUSE_BENCH_LONG_SOLVERS", "isam2").split(",")
+    r = long_run(duration, solvers)
+    print(f"long_trot {duration:.0f} s, seed 0, realism nominal: K={r['K']} keyframes")
+    print(f"  simulate + filter + graph: {r['prep_s']:.0f} s wall")
+    if "minutes_ms" in r:
+        mins = r["minutes_ms"]
+        assert isinstance(mins, list)
+        print("  iSAM2 CPU per keyframe by minute, ms: " + ", ".join(f"{v:.2f}" for v in mins))
         print(
-            f"  {label:28s} K={r['keyframes']:.0f}  first {r['first_ms']:.2f} ms  last "
-            f"{r['last_ms']:.2f} ms  ratio {r['ratio']:.2f}  final passes+cov {r['final_s']:.1f} s"
-            f"  solve {r['wall_s']:.0f} s  NaN covs {r['nan_cov']:.0f}  peak {r['peak_mb']:.0f} MB"
+            f"  last / first minute: {mins[-1] / mins[0]:.2f}; final passes + all marginals "
+            f"{r['final_s']:.1f} s CPU; recovery warnings {r['n_warn']}"
+        )
+    for name in solvers:
+        s = r[name]
+        assert isinstance(s, dict)
+        print(
+            f"  {name:9s} wall {s['wall_s']:.0f} s, CPU {s['cpu_s']:.0f} s, NaN covariances "
+            f"{s['nan_cov']}, peak RSS so far {s['peak_mb']:.0f} MB"
         )
 
 

@@ -37,6 +37,7 @@ T = TypeVar("T")
 _SYMBOL = re.compile(r"\(Symbol: ([a-zA-Z])(\d+)\)")
 MAX_RECOVERIES = 5
 YAW_THRESHOLD_FACTOR = 10.0
+ACC_BIAS_THRESHOLD = 0.05  # m/s²
 
 
 def indeterminant_key(err: Exception) -> int | None:
@@ -127,20 +128,32 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
 
 
 def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
-    """Per-variable relinearization thresholds: ``thr`` on every tangent component except the
-    positions of X (Pose3: [rot, trans]) and of camera anchors O, which get ``pos`` m.
+    """Per-variable relinearization thresholds: ``thr`` on roll, pitch, velocity and the gyro
+    bias, YAW_THRESHOLD_FACTOR·thr on yaw, ``pos`` m on the positions of X (Pose3: [rot,
+    trans]), of camera anchors O and of footholds F, and ACC_BIAS_THRESHOLD m/s² on the
+    accelerometer bias.
 
+    A relinearization pays only where a factor is nonlinear in the variable, and costs a
+    re-elimination from that variable's clique to the root, i.e. of every keyframe after it.
     Absolute yaw is observed only through the gyro, so a small heading correction late in a
     run moves every earlier position by (angle × distance from the start): on a 2-min
     long_trot, 1500 of 3600 variables exceeded 1e-3 m at each relinearization check and the
-    per-keyframe cost grew 7.7× from the first to the last 20 s. The factors are nearly linear
-    in position (IMU, leg velocity, bridges), so re-linearizing them for a mm shift buys
-    nothing; rotations, velocities and biases keep ``thr``. Every key character the graph uses
-    needs an entry (GTSAM looks each one up unchecked)."""
+    per-keyframe cost grew 7.7× from the first to the last 20 s. The IMU, leg-velocity, bridge
+    and camera factors are nearly linear in position for given rotations, and exactly linear
+    in the accelerometer bias (preintegration corrects it to first order, its random walk is
+    linear: its Jacobians do not depend on it), so re-linearizing them for a mm or mm/s² shift
+    buys nothing. With the acceleration bias at 1e-3 m/s² (observed slowly, through the tilt)
+    old keyframes' biases passed it at most checks of a 400-s long_trot, each re-eliminating
+    the chain after it: 73–283 variables re-eliminated per update (mean by minute), 48–106
+    with 0.05. Velocity
+    keeps ``thr``: the leg factor's rotation Jacobian depends on it (10·thr moved the real
+    iCub's isam2 ATE from 4.01 to 4.33 mm). Every key character the graph uses needs an entry
+    (GTSAM looks each one up unchecked)."""
     m = gtsam.ISAM2ThresholdMap()
     pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
+    bias = np.array([ACC_BIAS_THRESHOLD] * 3 + [thr] * 3)
     vecs = (("x", pose), ("o", pose), ("f", np.full(3, pos)), ("v", np.full(3, thr)))
-    for c, vec in (*vecs, ("b", np.full(6, thr))):
+    for c, vec in (*vecs, ("b", bias)):
         m.insert((c, vec))
     return m
 
@@ -244,10 +257,15 @@ def _init_values(
 
 
 def solve_isam2(
-    problem: Problem, cfg: BackendConfig, build_s: float = 0.0
+    problem: Problem,
+    cfg: BackendConfig,
+    build_s: float = 0.0,
+    clock: Callable[[], float] = time.perf_counter,
 ) -> tuple[SmootherResult, SmootherResult]:
     """iSAM2, one update per keyframe. Returns (isam2: final estimate after the last update,
     isam2_online: each keyframe as first estimated, with its covariance at that time).
+    ``clock`` times each update (s; e.g. ``time.process_time`` for CPU time on a loaded
+    machine).
 
     A failed update leaves iSAM2's Bayes tree incomplete, so recovery rebuilds it: a fresh
     iSAM2 gets every factor so far plus the weak priors, at the latest estimates."""
@@ -262,7 +280,7 @@ def solve_isam2(
     all_factors = gtsam.NonlinearFactorGraph()
     for k, step in enumerate(problem.steps):
         vals = _init_values(problem, cfg, k, est)
-        t = time.perf_counter()
+        t = clock()
         all_factors.push_back(step.factors)
         fresh = _isam2_update(problem, cfg, params, isam, all_factors, vals, k, warnings)
         if fresh is not isam:
@@ -272,25 +290,25 @@ def solve_isam2(
         copy_state(online, est, k)
         if cfg.covariances:
             online_cov[k] = _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
-        upd.append(time.perf_counter() - t)
+        upd.append(clock() - t)
     assert est is not None
     # Extra relinearize-and-solve passes over the whole tree after the last keyframe: the final
     # isam2 estimate should be the converged smoothing solution (batch's), not one GN step per
     # update; each pass relinearizes regardless of relinearize_skip.
-    t = time.perf_counter()
+    t = clock()
     for _ in range(cfg.isam2.final_iterations):
         isam.update(force_relinearize=True)
     # A complete back-substitution: the per-update ones stop at the wildfire threshold.
     est = isam.calculateBestEstimate()
-    upd[-1] += time.perf_counter() - t
+    upd[-1] += clock() - t
     covs = None
     if cfg.covariances:
-        t = time.perf_counter()
+        t = clock()
         covs = {
             k: _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
             for k in range(len(problem.steps))
         }
-        upd[-1] += time.perf_counter() - t
+        upd[-1] += clock() - t
     del lin_point
     final = make_result(
         "isam2", problem, states_from_values(problem, est, covs), upd, build_s, warnings
