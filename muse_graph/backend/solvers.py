@@ -163,14 +163,15 @@ def with_recovery(
     cfg: BackendConfig,
     where: str,
     attempt: Callable[[], T],
-    add_priors: Callable[[int], None],
+    add_priors: Callable[[int], str | None],
     warnings: list[str],
 ) -> T:
     """The one recovery loop: ``attempt()``; when GTSAM finds the system indeterminant at a
-    keyframe k, ``add_priors(k)`` (weak priors, see :func:`weak_priors`) and try again, at most
-    MAX_RECOVERIES times. Other failures, or any with ``cfg.recover`` off, raise SmootherError
-    naming the keyframe; an IndexError after a failure (the key already left a fixed-lag
-    window, where it cannot be re-constrained) too."""
+    keyframe k, ``add_priors(k)`` (weak priors, see :func:`weak_priors`, or another remedy,
+    whose description it returns) and try again, at most MAX_RECOVERIES times. Other
+    failures, or any with ``cfg.recover`` off, raise SmootherError naming the keyframe; an
+    IndexError after a failure (the key already left a fixed-lag window, where it cannot be
+    re-constrained) too."""
     msg = ""
     for n in range(MAX_RECOVERIES + 1):
         try:
@@ -181,8 +182,8 @@ def with_recovery(
                 raise SmootherError(msg) from None
             if n == MAX_RECOVERIES:
                 raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from err
-            warnings.append(msg + ": recovered with weak priors")
-            add_priors(k)
+            how = add_priors(k)
+            warnings.append(f"{msg}: {how or 'recovered with weak priors'}")
         except IndexError as err:
             if not msg:
                 raise
@@ -211,7 +212,7 @@ def _incremental_update(
         else:
             update(factors, values)
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         try:
             lin = current()
             if not lin.exists(X(k)):
@@ -219,6 +220,7 @@ def _incremental_update(
         except RuntimeError:
             lin = problem.steps[k].values
         pending.append(weak_priors(k, lin))
+        return None
 
     with_recovery(problem, cfg, where, attempt, add_priors, warnings)
 
@@ -330,7 +332,14 @@ def _isam2_update(
 ) -> gtsam.ISAM2:
     """Keyframe k_now's iSAM2 update (``all_factors`` already holds its factors). A failed
     update leaves the Bayes tree incomplete, so a retry rebuilds it: a fresh iSAM2 gets every
-    factor so far plus the weak priors, at the latest estimates. Returns the iSAM2 in use."""
+    factor so far at the latest estimates. The first rebuild of a Cholesky iSAM2 switches to
+    QR, without priors: on a long run the absolute position and yaw, which only the first
+    keyframe's prior holds, grow weak against the stiff IMU chain, and Cholesky, which squares
+    the Jacobian's condition number, loses positive definiteness where QR does not (10-min
+    long_trot with its stalls bridged: five rebuilds with weak priors at 337–394 s under
+    Cholesky, none with QR; the fixed lag's §D.7 in BENCHMARKS.md). Later retries add weak
+    priors on the failing keyframe. Returns the iSAM2 in use (QR from then on; ``params`` is
+    switched in place)."""
     box = [isam]
     lin = gtsam.Values()
 
@@ -342,10 +351,14 @@ def _isam2_update(
         fresh.update(all_factors, lin)
         box[0] = fresh
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         if lin.size() == 0:
             lin.insert(_latest_states(problem, box[0], vals, k_now))
+        if params.getFactorization() == "CHOLESKY":
+            params.setFactorization("QR")  # this run's rebuilds only: solve_isam2 owns params
+            return "rebuilt with QR factorization (Cholesky lost positive definiteness)"
         all_factors.push_back(weak_priors(k, lin))
+        return None
 
     where = f"iSAM2 update at t={problem.time_s(k_now):.3f} s"
     with_recovery(problem, cfg, where, attempt, add_priors, warnings)
@@ -390,8 +403,9 @@ def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> S
         result = _levenberg_marquardt(graph, initial, params)
         return result, gtsam.Marginals(graph, result)
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         graph.push_back(weak_priors(k, initial))
+        return None
 
     result, marg = with_recovery(problem, cfg, "batch LM", attempt, add_priors, warnings)
     covs = None
