@@ -337,7 +337,8 @@ def _isam2_update(
     keyframe's prior holds, grow weak against the stiff IMU chain, and Cholesky, which squares
     the Jacobian's condition number, loses positive definiteness where QR does not (10-min
     long_trot with its stalls bridged: five rebuilds with weak priors at 337–394 s under
-    Cholesky, none with QR; the fixed lag's §D.7 in BENCHMARKS.md). Later retries add weak
+    Cholesky; one QR rebuild at 337 s and no further failure; the fixed lag's §D.7 in
+    BENCHMARKS.md). Later retries add weak
     priors on the failing keyframe. Returns the iSAM2 in use (QR from then on; ``params`` is
     switched in place)."""
     box = [isam]
