@@ -37,6 +37,7 @@ T = TypeVar("T")
 _SYMBOL = re.compile(r"\(Symbol: ([a-zA-Z])(\d+)\)")
 MAX_RECOVERIES = 5
 YAW_THRESHOLD_FACTOR = 10.0
+ACC_BIAS_THRESHOLD = 0.05  # m/s²
 
 
 def indeterminant_key(err: Exception) -> int | None:
@@ -132,21 +133,33 @@ def _isam2_params(cfg: BackendConfig, fixed_lag: bool = False) -> gtsam.ISAM2Par
 
 
 def _threshold_map(thr: float, pos: float) -> gtsam.ISAM2ThresholdMap:
-    """Per-variable relinearization thresholds: ``thr`` on every tangent component except the
-    positions of X (Pose3: [rot, trans]) and of camera anchors O, which get ``pos`` m.
+    """Per-variable relinearization thresholds: ``thr`` on roll, pitch, velocity and the gyro
+    bias, YAW_THRESHOLD_FACTOR·thr on yaw, ``pos`` m on the positions of X (Pose3: [rot,
+    trans]), of camera anchors O and of footholds F, and ACC_BIAS_THRESHOLD m/s² on the
+    accelerometer bias.
 
+    A relinearization pays only where a factor is nonlinear in the variable, and costs a
+    re-elimination from that variable's clique to the root, i.e. of every keyframe after it.
     Absolute yaw is observed only through the gyro, so a small heading correction late in a
     run moves every earlier position by (angle × distance from the start): on a 2-min
     long_trot, 1500 of 3600 variables exceeded 1e-3 m at each relinearization check and the
-    per-keyframe cost grew 7.7× from the first to the last 20 s. The factors are nearly linear
-    in position (IMU, leg velocity, bridges), so re-linearizing them for a mm shift buys
-    nothing; rotations, velocities and biases keep ``thr``. Every key character the graph uses
-    needs an entry (GTSAM looks each one up unchecked)."""
+    per-keyframe cost grew 7.7× from the first to the last 20 s. The IMU, leg-velocity, bridge
+    and camera factors are nearly linear in position for given rotations, and exactly linear
+    in the accelerometer bias (preintegration corrects it to first order, its random walk is
+    linear: its Jacobians do not depend on it), so re-linearizing them for a mm or mm/s² shift
+    buys nothing. With the acceleration bias at 1e-3 m/s² (observed slowly, through the tilt)
+    old keyframes' biases passed it at most checks of a 400-s long_trot, each re-eliminating
+    the chain after it: 73–283 variables re-eliminated per update (mean by minute), 48–106
+    with 0.05. Velocity
+    keeps ``thr``: the leg factor's rotation Jacobian depends on it (10·thr moved the real
+    iCub's isam2 ATE from 4.01 to 4.33 mm). Every key character the graph uses needs an entry
+    (GTSAM looks each one up unchecked)."""
     m = gtsam.ISAM2ThresholdMap()
     pose = np.array([thr, thr, YAW_THRESHOLD_FACTOR * thr] + [pos] * 3)
+    bias = np.array([ACC_BIAS_THRESHOLD] * 3 + [thr] * 3)
     vecs = (("x", pose), ("o", pose), ("f", np.full(3, pos)), ("v", np.full(3, thr)))
     # L: leg-velocity biases, m/s like V.
-    for c, vec in (*vecs, ("l", np.full(3, thr)), ("b", np.full(6, thr))):
+    for c, vec in (*vecs, ("l", np.full(3, thr)), ("b", bias)):
         m.insert((c, vec))
     return m
 
@@ -178,14 +191,15 @@ def with_recovery(
     cfg: BackendConfig,
     where: str,
     attempt: Callable[[], T],
-    add_priors: Callable[[int], None],
+    add_priors: Callable[[int], str | None],
     warnings: list[str],
 ) -> T:
     """The one recovery loop: ``attempt()``; when GTSAM finds the system indeterminant at a
-    keyframe k, ``add_priors(k)`` (weak priors, see :func:`weak_priors`) and try again, at most
-    MAX_RECOVERIES times. Other failures, or any with ``cfg.recover`` off, raise SmootherError
-    naming the keyframe; an IndexError after a failure (the key already left a fixed-lag
-    window, where it cannot be re-constrained) too."""
+    keyframe k, ``add_priors(k)`` (weak priors, see :func:`weak_priors`, or another remedy,
+    whose description it returns) and try again, at most MAX_RECOVERIES times. Other
+    failures, or any with ``cfg.recover`` off, raise SmootherError naming the keyframe; an
+    IndexError after a failure (the key already left a fixed-lag window, where it cannot be
+    re-constrained) too."""
     msg = ""
     for n in range(MAX_RECOVERIES + 1):
         try:
@@ -196,8 +210,8 @@ def with_recovery(
                 raise SmootherError(msg) from None
             if n == MAX_RECOVERIES:
                 raise SmootherError(f"{msg} (after {MAX_RECOVERIES} recoveries)") from err
-            warnings.append(msg + ": recovered with weak priors")
-            add_priors(k)
+            how = add_priors(k)
+            warnings.append(f"{msg}: {how or 'recovered with weak priors'}")
         except IndexError as err:
             if not msg:
                 raise
@@ -226,7 +240,7 @@ def _incremental_update(
         else:
             update(factors, values)
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         try:
             lin = current()
             if not lin.exists(X(k)):
@@ -234,6 +248,7 @@ def _incremental_update(
         except RuntimeError:
             lin = problem.steps[k].values
         pending.append(weak_priors(k, lin))
+        return None
 
     with_recovery(problem, cfg, where, attempt, add_priors, warnings)
 
@@ -276,10 +291,15 @@ def _init_values(
 
 
 def solve_isam2(
-    problem: Problem, cfg: BackendConfig, build_s: float = 0.0
+    problem: Problem,
+    cfg: BackendConfig,
+    build_s: float = 0.0,
+    clock: Callable[[], float] = time.perf_counter,
 ) -> tuple[SmootherResult, SmootherResult]:
     """iSAM2, one update per keyframe. Returns (isam2: final estimate after the last update,
     isam2_online: each keyframe as first estimated, with its covariance at that time).
+    ``clock`` times each update (s; e.g. ``time.process_time`` for CPU time on a loaded
+    machine).
 
     A failed update leaves iSAM2's Bayes tree incomplete, so recovery rebuilds it: a fresh
     iSAM2 gets every factor so far plus the weak priors, at the latest estimates."""
@@ -294,7 +314,7 @@ def solve_isam2(
     all_factors = gtsam.NonlinearFactorGraph()
     for k, step in enumerate(problem.steps):
         vals = _init_values(problem, cfg, k, est)
-        t = time.perf_counter()
+        t = clock()
         all_factors.push_back(step.factors)
         fresh = _isam2_update(problem, cfg, params, isam, all_factors, vals, k, warnings)
         if fresh is not isam:
@@ -304,25 +324,25 @@ def solve_isam2(
         copy_state(online, est, k)
         if cfg.covariances:
             online_cov[k] = _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
-        upd.append(time.perf_counter() - t)
+        upd.append(clock() - t)
     assert est is not None
     # Extra relinearize-and-solve passes over the whole tree after the last keyframe: the final
     # isam2 estimate should be the converged smoothing solution (batch's), not one GN step per
     # update; each pass relinearizes regardless of relinearize_skip.
-    t = time.perf_counter()
+    t = clock()
     for _ in range(cfg.isam2.final_iterations):
         isam.update(force_relinearize=True)
     # A complete back-substitution: the per-update ones stop at the wildfire threshold.
     est = isam.calculateBestEstimate()
-    upd[-1] += time.perf_counter() - t
+    upd[-1] += clock() - t
     covs = None
     if cfg.covariances:
-        t = time.perf_counter()
+        t = clock()
         covs = {
             k: _marginals(isam.marginalCovariance, k, warnings, "iSAM2")
             for k in range(len(problem.steps))
         }
-        upd[-1] += time.perf_counter() - t
+        upd[-1] += clock() - t
     del lin_point
     final = make_result(
         "isam2", problem, states_from_values(problem, est, covs), upd, build_s, warnings
@@ -344,7 +364,15 @@ def _isam2_update(
 ) -> gtsam.ISAM2:
     """Keyframe k_now's iSAM2 update (``all_factors`` already holds its factors). A failed
     update leaves the Bayes tree incomplete, so a retry rebuilds it: a fresh iSAM2 gets every
-    factor so far plus the weak priors, at the latest estimates. Returns the iSAM2 in use."""
+    factor so far at the latest estimates. The first rebuild of a Cholesky iSAM2 switches to
+    QR, without priors: on a long run the absolute position and yaw, which only the first
+    keyframe's prior holds, grow weak against the stiff IMU chain, and Cholesky, which squares
+    the Jacobian's condition number, loses positive definiteness where QR does not (10-min
+    long_trot with its stalls bridged: five rebuilds with weak priors at 337–394 s under
+    Cholesky; one QR rebuild at 337 s and no further failure; the fixed lag's §D.7 in
+    BENCHMARKS.md). Later retries add weak
+    priors on the failing keyframe. Returns the iSAM2 in use (QR from then on; ``params`` is
+    switched in place)."""
     box = [isam]
     lin = gtsam.Values()
 
@@ -356,10 +384,14 @@ def _isam2_update(
         fresh.update(all_factors, lin)
         box[0] = fresh
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         if lin.size() == 0:
             lin.insert(_latest_states(problem, box[0], vals, k_now))
+        if params.getFactorization() == "CHOLESKY":
+            params.setFactorization("QR")  # this run's rebuilds only: solve_isam2 owns params
+            return "rebuilt with QR factorization (Cholesky lost positive definiteness)"
         all_factors.push_back(weak_priors(k, lin))
+        return None
 
     where = f"iSAM2 update at t={problem.time_s(k_now):.3f} s"
     with_recovery(problem, cfg, where, attempt, add_priors, warnings)
@@ -404,8 +436,9 @@ def solve_batch(problem: Problem, cfg: BackendConfig, build_s: float = 0.0) -> S
         result = _levenberg_marquardt(graph, initial, params)
         return result, gtsam.Marginals(graph, result)
 
-    def add_priors(k: int) -> None:
+    def add_priors(k: int) -> str | None:
         graph.push_back(weak_priors(k, initial))
+        return None
 
     result, marg = with_recovery(problem, cfg, "batch LM", attempt, add_priors, warnings)
     covs = None
