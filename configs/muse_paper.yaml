@@ -14,6 +14,9 @@ frontend:
     gravity_reference: constant  # default: leg_observer
   slip:
     mode: inflate  # default: drop
+    debounce_s: 0.0  # default 0.012 s; here the 2-sample n_debounce (dev seeds 0-4, rocks camera
+    # off, slip on / off ATE: 0.11, 0.08, 0.65, 0.06, 0.77 with it, 0.16, 0.16, 1.26, 0.14, 0.84
+    # with 0.012 s: R1 inflated a sample later lets a starting slide into the velocity)
   fusion:
     camera_position_drift: 0.0  # R3 white, as in the paper; default 0.01 m/m (consider state)
     camera_climb_drift: 0.0  # default 0.05 m/m
