@@ -59,8 +59,9 @@ def test_isam2_with_camera_beats_isam2_without(sim, record_property) -> None:
     on/off is 0.31-1.28, median 0.53 (docs/backend.md §7): how much the camera gains depends on
     how far a seed's legs drift in yaw, and on some seeds the legs alone are as good. So the
     median ratio over the five seeds must be below 0.7x (three, 10-12, gave 0.60 before the
-    leg-velocity bias and 0.70 with it: seed 10 1.28, 11 0.70, 12 0.31). Measured on seed 12 alone, 7.5 vs
-    21.0 mm (0.36); between mode, the old default, got 23.7 mm there (the camera unused)."""
+    leg-velocity bias and 0.70 with it: seed 10 1.28, 11 0.70, 12 0.31). Measured on seed 12
+    alone, 7.5 vs 21.0 mm (0.36); between mode, the old default, got 23.7 mm there (the camera
+    unused)."""
     seeds = (10, 11, 12, 13, 14)
     runs = [_isam2_on_off(sim("flat_trot", duration=20.0, seed=k)) for k in seeds]
     ratios = [a_on / a_off for a_on, a_off in runs]
