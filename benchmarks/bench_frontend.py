@@ -1,8 +1,9 @@
 """MUSE front end: speed, and the paper's accuracy claims on noisy default scenarios.
 
 Run with ``python -m benchmarks frontend``. Prints one table per question:
-- speed: real-time factor of FilterPipeline.run on a 250 Hz recording (one core), with the
-  one-time compile (or numba cache load) reported apart, and the median per-step kernel time;
+- speed: real-time factor of FilterPipeline.run on rocks 60 s at 250 Hz (one core), realism off
+  and nominal, with the one-time compile (or numba cache load) reported apart, and the median
+  per-step kernel time;
 - stairs_crawl: filter (legs + camera) ATE against the camera alone (claim: ratio <= 0.5);
 - rocks_slippery_trot, camera off: ATE with slip detection on against off (claim: >= 30% cut);
 - slip precision / recall, noise-off 60 s tracking and proprioceptive velocity RMS.
@@ -11,6 +12,7 @@ ATE is SE3-aligned translation RMSE with nearest association within 10 ms (evo's
 
 from __future__ import annotations
 
+import os
 from typing import Any
 
 import numpy as np
@@ -43,12 +45,17 @@ def _ate(rec: Recording, est: Trajectory, axis: int | None = None) -> float:
 
 
 def speed() -> None:
-    print("\n-- speed: flat_trot, 250 Hz IMU/joints, 200 Hz camera, noisy")
+    """Issue 17's speed figure: rocks_slippery_trot 60 s, IMU 250 Hz, realism off (and at
+    realism nominal's rates), camera on, one core; best of 3 runs of FilterPipeline.run."""
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {int(os.environ.get("MUSE_BENCH_CORE", "0"))})
+    print("\n-- speed: rocks_slippery_trot 60 s, 250 Hz IMU/joints, 200 Hz camera, one core")
     compile_s = FilterPipeline.warmup()
     print(f"compile / cache load: {compile_s:.2f} s (first call in this process)")
-    print(f"{'duration s':>10} {'runtime s':>10} {'realtime x':>11} {'step median us':>15}")
-    for dur in (60.0, 300.0):
-        rec = simulate("flat_trot", duration=dur, seed=SEED)
+    head = ("realism", "steps", "runtime s", "realtime x", "step median us")
+    print("{:>8} {:>7} {:>10} {:>11} {:>15}".format(*head))
+    for realism in ("off", "nominal"):
+        rec = simulate("rocks_slippery_trot", duration=60.0, seed=SEED, realism=realism)
         best = None
         for _ in range(3):
             res = _run(rec)
@@ -56,7 +63,10 @@ def speed() -> None:
                 best = res
         assert best is not None
         step = float(np.median(best.step_time_s[1:])) * 1e6
-        print(f"{dur:10.0f} {best.runtime_s:10.3f} {best.realtime_factor:11.0f} {step:15.2f}")
+        print(
+            f"{realism:>8} {best.t_ns.size:7d} {best.runtime_s:10.3f} "
+            f"{best.realtime_factor:11.0f} {step:15.2f}"
+        )
 
 
 def stairs() -> None:
