@@ -11,7 +11,7 @@ The camera position's drift e is a consider (Schmidt) state: not estimated, but 
 and cov([p, v], e) are carried (C, (6, 3)), so that its many samples sharing one drift are not
 averaged as if independent. With zero drift variance C stays 0 and this is the plain KF.
 The attitude error a, which the KF's gain does not model, enters only its reported covariance:
-``consider_predict`` and ``consider_update`` carry the covariance of the error it causes
+``transition_propagate`` and ``consider_update`` carry the covariance of the error it causes
 (docs/frontend.md §7.6).
 """
 
@@ -33,6 +33,22 @@ def _symmetrize(P):
             P[j, i] = m
 
 
+@njit(cache=True, inline="always")
+def transition_propagate(M, C, dt):
+    """M (6, 6) ← Φ M Φᵀ and C (6, 3) ← Φ C with Φ = [[I, dt I], [0, I]] (position, velocity),
+    written out block-wise, in place: the KF's P with its camera-drift cross-covariance, and the
+    attitude-error part D with cov(G a, a) (docs/frontend.md §7.6)."""
+    for i in range(3):
+        for j in range(3):
+            C[i, j] += dt * C[3 + i, j]
+    for i in range(6):
+        for j in range(3):
+            M[i, j] += dt * M[i, 3 + j]
+    for i in range(3):
+        for j in range(6):
+            M[i, j] += dt * M[3 + i, j]
+
+
 @njit(cache=True)
 def kf_predict(x, P, u0, u1, dt, acc_density, C):
     """Propagate x (6,) and P (6, 6) over dt with inputs u0, u1 (3,) at its ends; in place.
@@ -40,18 +56,9 @@ def kf_predict(x, P, u0, u1, dt, acc_density, C):
     C (6, 3): cross-covariance with the camera drift, propagated as Φ C (the drift is not moved).
     """
     for i in range(3):
-        for j in range(3):
-            C[i, j] += dt * C[3 + i, j]
-    for i in range(3):
         x[i] += x[3 + i] * dt + dt * dt * (2.0 * u0[i] + u1[i]) / 6.0
         x[3 + i] += 0.5 * dt * (u0[i] + u1[i])
-    # P ← Φ P Φ^T with Φ = [[I, dt I], [0, I]], written out block-wise.
-    for i in range(6):
-        for j in range(3):
-            P[i, j] += dt * P[i, 3 + j]
-    for i in range(3):
-        for j in range(6):
-            P[i, j] += dt * P[3 + i, j]
+    transition_propagate(P, C, dt)
     q = acc_density * acc_density
     for i in range(3):
         P[i, i] += q * dt * dt * dt / 3.0
@@ -141,22 +148,6 @@ def kf_update_camera_position(x, P, C, Pee, z, Rw, K_out=None):
     _symmetrize(P)
     if K_out is not None:
         K_out[:, :] = K
-
-
-@njit(cache=True)
-def consider_predict(D, Ca, dt):
-    """Propagate the attitude-error part of the covariance over dt (docs/frontend.md §7.6):
-    D (6, 6) = cov(G a) ← Φ D Φᵀ and Ca (6, 3) = cov(G a, a) ← Φ Ca, Φ = [[I, dt I], [0, I]];
-    in place."""
-    for i in range(3):
-        for j in range(3):
-            Ca[i, j] += dt * Ca[3 + i, j]
-    for i in range(6):
-        for j in range(3):
-            D[i, j] += dt * D[i, 3 + j]
-    for i in range(3):
-        for j in range(6):
-            D[i, j] += dt * D[3 + i, j]
 
 
 @njit(cache=True)

@@ -33,11 +33,11 @@ from muse_graph.frontend._so3 import (
 from muse_graph.frontend._timer import monotonic_ns
 from muse_graph.frontend.attitude import nlo_step, quat_continuous, xkf_step
 from muse_graph.frontend.fusion import (
-    consider_predict,
     consider_update,
     kf_predict,
     kf_update,
     kf_update_camera_position,
+    transition_propagate,
 )
 from muse_graph.frontend.leg_odometry import fuse_legs
 from muse_graph.frontend.rolling import rolling_velocity
@@ -373,7 +373,7 @@ def attitude_error_predict(par, h, gyro_yaw, D, Ca, Paa):
     error walks with density ``yaw_drift_q``."""
     if par.tilt_offset_var <= 0.0 and par.yaw_drift_q <= 0.0:
         return  # a = 0: D stays 0
-    consider_predict(D, Ca, h)
+    transition_propagate(D, Ca, h)
     if gyro_yaw:
         Paa[2, 2] += par.yaw_drift_q * h
 

@@ -8,11 +8,11 @@ import pytest
 from muse_graph.errors import RecordingError
 from muse_graph.frontend.contact import hysteresis
 from muse_graph.frontend.fusion import (
-    consider_predict,
     consider_update,
     kf_predict,
     kf_update,
     kf_update_camera_position,
+    transition_propagate,
 )
 from muse_graph.frontend.leg_odometry import (
     finite_difference_velocity,
@@ -111,7 +111,7 @@ def test_attitude_error_covariance_is_that_of_the_filter_run_on_the_true_errors(
     H = np.hstack([np.zeros((3, 3)), np.eye(3)])
     for _ in range(50):
         kf_predict(x, P, np.zeros(3), np.zeros(3), dt, sa, C)
-        consider_predict(D, Ca, dt)
+        transition_propagate(D, Ca, dt)
         F = np.eye(9)
         F[:6, :6] = Phi
         J = F @ J @ F.T + Qa
