@@ -63,6 +63,7 @@ from typing import Any
 from benchmarks import report_tables as rt
 from benchmarks.harness import commit_label
 from benchmarks.seeds import DEV_SEEDS, REPORT_SEEDS
+from muse_graph.config import set_dotted
 from muse_graph.errors import RobotError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -120,17 +121,6 @@ def leaves(d: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
             out.update(leaves(v, f"{prefix}{k}."))
         else:
             out[f"{prefix}{k}"] = v
-    return out
-
-
-def nest(dotted: str, value: Any) -> dict[str, Any]:
-    """``a.b.c``, v -> {a: {b: {c: v}}}."""
-    out: dict[str, Any] = {}
-    cur = out
-    parts = dotted.split(".")
-    for p in parts[:-1]:
-        cur = cur.setdefault(p, {})
-    cur[parts[-1]] = value
     return out
 
 
@@ -226,7 +216,7 @@ def variants(scenario: str, camera: bool) -> list[Variant]:
     ]
     out.append(Variant("@paper", paper, ("filter",)))
     out += [
-        Variant(f"@abl:{key}", {"frontend": nest(key, value)}, ("filter",))
+        Variant(f"@abl:{key}", {"frontend": set_dotted({}, key, value)}, ("filter",))
         for key, value in leaves(paper["frontend"]).items()
     ]
     if scenario == "rocks_slippery_trot" and not camera:

@@ -1462,6 +1462,17 @@ def parse_override(item: str) -> tuple[list[str], Any]:
     return parts, value
 
 
+def set_dotted(doc: dict[str, Any], key: str, value: Any) -> dict[str, Any]:
+    """Set ``doc[a][b][c] = value`` for ``key`` "a.b.c", creating missing sections; returns
+    ``doc`` (e.g. ``set_dotted({}, "frontend.slip.mode", "inflate")``)."""
+    node = doc
+    *parents, leaf = key.split(".")
+    for p in parents:
+        node = node.setdefault(p, {})
+    node[leaf] = value
+    return doc
+
+
 def apply_overrides(data: dict[str, Any], overrides: list[str]) -> dict[str, Any]:
     """Apply ``--set key.path=value`` overrides to a raw config dict (returns a new dict)."""
     import copy

@@ -8,7 +8,13 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from muse_graph.config import apply_overrides, config_from_dict, load_config, parse_override
+from muse_graph.config import (
+    apply_overrides,
+    config_from_dict,
+    load_config,
+    parse_override,
+    set_dotted,
+)
 from muse_graph.errors import ConfigError
 
 
@@ -55,29 +61,19 @@ def test_override_values_parse_as_yaml_scalars(v: int | float | bool) -> None:
     assert apply_overrides({}, [f"a.b={text}"]) == {"a": {"b": v}}, "override nests the value"
 
 
-def _nested(value: object, key: str) -> dict:
-    out: dict = {}
-    node = out
-    parts = key.split(".")
-    for p in parts[:-1]:
-        node = node.setdefault(p, {})
-    node[parts[-1]] = value
-    return out
-
-
 def test_a_moved_key_is_one_line_naming_where_it_lives_now() -> None:
     from muse_graph.config import MOVED_KEYS, Config
 
     assert "frontend.fusion.camera_velocity_std" in MOVED_KEYS, "issue 15's camera R2 move"
     for old, new in MOVED_KEYS.items():
         with pytest.raises(ConfigError) as err:
-            config_from_dict(_nested(0.1, old))
+            config_from_dict(set_dotted({}, old, 0.1))
         msg = str(err.value)
         assert "\n" not in msg and f"'{old}' has moved: use {new}" in msg, msg
         target = new.split(" ")[0]
         if target.startswith("sensors."):
             # The new key is a real one: the same value there is accepted and read back.
-            cfg = config_from_dict(_nested(0.123, target))
+            cfg = config_from_dict(set_dotted({}, target, 0.123))
             node: object = cfg
             for part in target.split("."):
                 node = getattr(node, part)

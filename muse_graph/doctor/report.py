@@ -8,6 +8,8 @@ from typing import Any, Literal
 
 import yaml
 
+from muse_graph.config import set_dotted
+
 Status = Literal["pass", "warn", "fail"]
 STATUS_STYLE = {"pass": "green", "warn": "yellow", "fail": "bold red"}
 
@@ -47,9 +49,5 @@ class Report:
             return ""
         doc: dict[str, Any] = {}
         for key, value in self.suggest.items():
-            node = doc
-            *parents, leaf = key.split(".")
-            for p in parents:
-                node = node.setdefault(p, {})
-            node[leaf] = value
+            set_dotted(doc, key, value)
         return yaml.safe_dump(doc, sort_keys=False, default_flow_style=None).rstrip()
